@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,6 +29,25 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
     return out
 
 
+def _write_whole(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (a full disk leaves no empty or partial file).
+
+    Raises:
+        OSError: naming ``path``.
+
+    """
+    part = path.with_name(path.name + ".part")
+    try:
+        with open(part, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(part, path)
+    except OSError as exc:
+        part.unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+
+
 def _write_results(log: object, scenario: object, out: Path, source: str, figures: bool,
                    expected: int | None = None) -> None:
     """metrics.json, the Figs. 3-8 PNGs and the claims table of one run (simulate and demo alike)."""
@@ -37,7 +57,7 @@ def _write_results(log: object, scenario: object, out: Path, source: str, figure
     metrics = compute_metrics(log, scenario["controller.torque_limits"], expected)
     metrics["scenario"] = scenario.to_dict()
     metrics["source"] = source
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    _write_whole(out / "metrics.json", json.dumps(metrics, indent=2))
     figs = write_figures({scenario["controller.type"]: log}, out) if figures else []
     print(claims_table(metrics, f"scenario {scenario.name} ({scenario['controller.type']}, "
                                 f"{scenario['control_rate_hz']:g} Hz) — {source}"))
@@ -189,7 +209,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"baxter-dac: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # e.g. --out names a file, or a directory that cannot be written
-        print(f"baxter-dac: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        where = exc.filename or getattr(args, "out", None) or "."
+        print(f"baxter-dac: error: {where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

@@ -255,7 +255,9 @@ class TrackingLoop:
         self._tau_prev = np.zeros(N_JOINTS)
         self._rate_limited = False
         self._sat_since = np.full(N_JOINTS, np.inf)
-        self._inhibit: str | None = None  # set_inhibit: hold while the robot is disabled / e-stopped
+        self._inhibit: str | None = None  # set_inhibit: the first reason in force (None: none)
+        self._inhibits: dict[str, str] = {}  # set_inhibit: source -> reason, in the order set
+        self._idle_reason = "no trajectory"  # IDLE's own reason, shown again when the inhibits are lifted
         # Longest dt of the law, in periods. After missed periods (a loaded host) the law steps over at most
         # MAX_LAW_PERIODS: the missed time is not integrated with the one sample at hand. Stepping over the
         # whole gap (up to gap_s) had given W1's adaptive gains (α1 = 102000) a kick that ran its torque
@@ -269,26 +271,55 @@ class TrackingLoop:
         # The states are validated where they are converted (finite (7,) float64): the law's fast path.
         self._step = getattr(controller, "step_unchecked", controller.step)
 
-    def set_inhibit(self, reason: str | None, now: float) -> None:
-        """Hold while ``reason`` is set (e.g. the robot reports itself disabled or e-stopped); None lifts it.
+    def set_inhibit(self, reason: str | None, now: float, source: str = "robot") -> None:
+        """Hold while ``reason`` is set for ``source``; None lifts that source's inhibit.
 
-        Entering: HOLD (adaptation reset). Lifting: the normal HOLD exit (fresh states, hold time),
-        so torque comes back rate-limited with the blended reference, never at once.
+        Sources are independent (``robot``: disabled/stopped/e-stopped; ``clock``: a /clock too coarse;
+        ``input``: every joint state rejected; ``execution``: torques not executed as torques): the loop
+        holds while any is set, and the supervisor's reason names the first one set. Entering: HOLD
+        (adaptation reset), or IDLE with the cause as its reason. Lifting the last: the normal HOLD exit
+        (fresh states, hold time), so torque comes back rate-limited with the blended reference, never at once.
         """
-        if reason and not self._inhibit:
-            self._inhibit = reason
-            if self.mode in (Mode.ACTIVE, Mode.RECOVERING):
+        was = self._inhibit
+        if reason:
+            if self._inhibits.get(source) == reason:
+                return
+            first = source not in self._inhibits
+            self._inhibits[source] = reason
+            self._inhibit = next(iter(self._inhibits.values()))
+            if not first:
+                if self.mode in (Mode.IDLE, Mode.HOLD) and self._inhibit == reason:
+                    self.reason = reason
+                return
+            if was is None and self.mode in (Mode.ACTIVE, Mode.RECOVERING):
                 st = self._state
                 self._enter_hold(now, reason, tracking=False, q=None if st is None else st[0])
             else:
                 self._event("info", f"inhibited: {reason}")
-        elif not reason and self._inhibit:
-            self._event("info", f"inhibit lifted ({self._inhibit} no longer holds)")
-            self._inhibit = None
-            if self.mode == Mode.HOLD:
-                self._restart_hold_timer(now)
-                self._need_fresh = True
-                self._fault_time = now
+                if self.mode in (Mode.IDLE, Mode.HOLD) and was is None:
+                    self._idle_reason = self.reason if self.mode == Mode.IDLE else self._idle_reason
+                    self.reason = reason
+            return
+        if source not in self._inhibits:
+            return
+        lifted = self._inhibits.pop(source)
+        self._event("info", f"inhibit lifted ({lifted} no longer holds)")
+        self._inhibit = next(iter(self._inhibits.values()), None)
+        if self._inhibit is not None:
+            if self.mode in (Mode.IDLE, Mode.HOLD):
+                self.reason = self._inhibit
+            return
+        if self.mode == Mode.IDLE:
+            self.reason = self._idle_reason
+        elif self.mode == Mode.HOLD:
+            self._restart_hold_timer(now)
+            self._need_fresh = True
+            self._fault_time = now
+
+    @property
+    def inhibited(self) -> dict[str, str]:
+        """The inhibits in force, ``source -> reason`` (empty when none)."""
+        return dict(self._inhibits)
 
     @property
     def last_stamp(self) -> float:
@@ -466,6 +497,10 @@ class TrackingLoop:
             raise TrajectoryError(f"header.stamp: the trajectory ended {now - start - traj.end_time:.3f} s ago "
                                   "(start + last time_from_start is in the past)")
         self._pending = (traj, start)
+        if self.mode == Mode.IDLE:
+            self._idle_reason = "trajectory accepted, waiting for a fresh joint state to start it"
+            if self._inhibit is None:
+                self.reason = self._idle_reason
         late = now - start
         when = f"t={start:.3f} s" + (f" ({late:.3f} s in the past: from the current point)" if late > 1e-9 else "")
         return f"trajectory accepted: {len(traj.times)} points, {traj.duration:.2f} s, starts at {when}"

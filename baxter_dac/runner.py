@@ -102,6 +102,7 @@ class Runner:
         self.duration = scenario.duration(self.traj)
         self.t_start = 0.0 if mode == "lockstep" else None
         self._interrupted = False  # a Ctrl-C seen during run(), raised by _spin
+        self._callback_faults: set[str] = set()  # kinds of rclpy callback failure reported (see _spin)
 
     # ----- processes -----
     def _params(self) -> Path:
@@ -265,7 +266,8 @@ class Runner:
                 self._check_alive()
                 if time.monotonic() > deadline:
                     raise RunError(f"the run did not reach t={self.duration:.2f} s within {timeout_s:.0f} s "
-                                   f"(last answered sample t={node.progress_s:.3f} s)")
+                                   f"(last answered sample t={node.progress_s:.3f} s; the controller's supervisor: "
+                                   f"{node.supervisor or 'nothing heard'})")
                 if progress and time.monotonic() - last_print > 1.0:
                     t = max(0.0, node.progress_s)
                     print(f"\r  {self.mode}: t = {t:5.2f} / {self.duration:.2f} s", end="", flush=True)
@@ -296,8 +298,20 @@ class Runner:
             rclpy.try_shutdown(context=ctx)
 
     def _spin(self, ex, timeout_s: float) -> None:  # noqa: ANN001
-        """One executor wake, then a deferred Ctrl-C (see :meth:`run`) as KeyboardInterrupt."""
-        ex.spin_once(timeout_sec=timeout_s)
+        """One executor wake, then a deferred Ctrl-C (see :meth:`run`) as KeyboardInterrupt.
+
+        A callback of rclpy's own that raises on a message it took (a negative /clock in a time source)
+        drops that message; the run goes on, and each kind is reported once.
+        """
+        try:
+            ex.spin_once(timeout_sec=timeout_s)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # noqa: BLE001 - see the docstring
+            key = f"{type(exc).__name__}: {exc}"
+            if key not in self._callback_faults:
+                self._callback_faults.add(key)
+                print(f"\nrunner: a message was dropped: an rclpy callback raised {key}", file=sys.stderr, flush=True)
         if self._interrupted:
             self._interrupted = False
             raise KeyboardInterrupt

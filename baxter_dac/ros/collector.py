@@ -7,7 +7,7 @@ from baxter_core_msgs.msg import JointCommand
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray
+from std_msgs.msg import Float64, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from baxter_dac.joints import index_by_name
@@ -35,6 +35,8 @@ class CollectorNode(Node):
         self.trajectory_stamp = None  # [s] header stamp of the trajectory (0 = on receipt)
         self._sub(JointTrajectoryMsg, topics.TRAJECTORY,
                   lambda m: setattr(self, "trajectory_stamp", stamp_to_s(m.header.stamp)), topics.LATCHED_QOS)
+        self.supervisor = ""  # the controller's latest supervisor state (named when a run fails)
+        self._sub(String, topics.SUPERVISOR, lambda m: setattr(self, "supervisor", m.data), topics.LATCHED_QOS)
         self.robot_enabled = False  # from /robot/state (the sim's AssemblyState)
         try:
             from baxter_core_msgs.msg import AssemblyState

@@ -41,10 +41,13 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 from baxter_dac import params as P
 from baxter_dac.assembly import make_controller
 from baxter_dac.errors import BaxterDacError, ConfigError, TrajectoryError
+from baxter_dac.gain_policy import GainPolicy
+from baxter_dac.input_health import ClockMonitor, StarvationMonitor
 from baxter_dac.joints import JOINT_NAMES
-from baxter_dac.loop import POSITION, TORQUE, LoopConfig, Mode, Output, TrackingLoop, check_gain_change
+from baxter_dac.loop import POSITION, TORQUE, LoopConfig, Mode, Output, TrackingLoop
 from baxter_dac.ratelog import RejectLog
 from baxter_dac.ros import topics
+from baxter_dac.ros.clock_guard import guard_time_source
 from baxter_dac.ros.convert import arm_state, s_to_stamp, stamp_to_s, trajectory_from_msg, trajectory_point_count
 from baxter_dac.ros.main import run_node
 from baxter_dac.ros.params import declare, layer_gains_file, on_set
@@ -88,7 +91,13 @@ class ControllerNode(Node):
         self.dt = self.loop.cfg.dt  # [s] nominal control period
         self.max_limits = np.asarray(self.values["controller.torque_limits"], dtype=float)  # [N·m] ceiling (7,)
         self.rejects = RejectLog(1.0)
-        self._last_gain_set = -np.inf  # [s] steady clock of the last accepted gain change
+        start_gains = getattr(self.ctrl, "gains", None)  # the ceiling of run-time changes (gain_policy)
+        self.gain_policy = GainPolicy(dataclasses.asdict(start_gains) if dataclasses.is_dataclass(start_gains) else {},
+                                      float(self.values["supervisor.max_gain_change"]),
+                                      float(self.values["supervisor.gain_change_interval_s"]))
+        self.clock_monitor = ClockMonitor(self.dt, self.loop.cfg.future_tolerance_s)
+        self.starvation = StarvationMonitor()
+        guard_time_source(self, self._clock_refused)
         self.add_on_set_parameters_callback(on_set(_RUNTIME, self._apply_changes, fixed=_SPECS))
         self.cmd_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.STREAM_PUB_QOS)
         self.suppress_pub = self.create_publisher(Empty, topics.SUPPRESS_GRAVITY, 10, event_callbacks=topics.QUIET_PUB)
@@ -117,6 +126,8 @@ class ControllerNode(Node):
         if self.get_parameter("use_sim_time").value:
             self._clock_sub = self.create_subscription(Clock_msg, topics.CLOCK, self._on_clock, topics.CLOCK_QOS,
                                                        event_callbacks=topics.QUIET_SUB)
+        # The causes of a stop that no single message shows (a coarse /clock, every state rejected).
+        self.create_timer(0.2, self._watch_inputs, clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Raw: the point count is read from the bytes and the message decoded in the worker thread, so a huge
         # trajectory never blocks the control loop; identical re-sends are recognised by their bytes.
         self.create_subscription(JointTrajectoryMsg, topics.TRAJECTORY, self._on_trajectory, topics.LATCHED_QOS,
@@ -256,20 +267,17 @@ class ControllerNode(Node):
                 raise ConfigError(f"controller.torque_limits[{j}]: {lim[j]:g} N·m is above the start value "
                                   f"{self.max_limits[j]:g} N·m (it may only be lowered at run time)")
         if gains:
-            wait = float(self.values["supervisor.gain_change_interval_s"]) - (time.monotonic() - self._last_gain_set)
-            if wait > 0:
-                raise ConfigError(f"gains were changed {time.monotonic() - self._last_gain_set:.2f} s ago: wait "
-                                  f"{wait:.2f} s (supervisor.gain_change_interval_s; changes by at most "
-                                  f"×{self.values['supervisor.max_gain_change']:g} per set)")
             scen = Scenario.from_params({**self.scenario.params, **gains})
             new = scen.dac_gains() if kind == "dac" else scen.pid_gains()
             old = self.ctrl.gains
             names = [k.split(".", 1)[1] for k in gains]
-            check_gain_change({n: getattr(old, n) for n in names}, {n: getattr(new, n) for n in names},
-                              float(self.values["supervisor.max_gain_change"]))
+            verdict = self.gain_policy.judge(dataclasses.asdict(old), {n: getattr(new, n) for n in names},
+                                             time.monotonic())
+            if not verdict.ok:
+                raise ConfigError(verdict.text)
             self.ctrl.set_gains(new)  # raises if invalid
             self.scenario = scen
-            self._last_gain_set = time.monotonic()
+            self.gain_policy.accepted(time.monotonic())
         if "controller.torque_limits" in live:
             self.ctrl.torque_limits = np.asarray(live["controller.torque_limits"], dtype=float)
         if "state_timeout_s" in live:
@@ -306,7 +314,27 @@ class ControllerNode(Node):
 
     # ----- inputs -----
     def _on_clock(self, msg: Clock_msg) -> None:
-        self._clock_s = stamp_to_s(msg.clock)
+        self._take_clock(msg)
+
+    def _take_clock(self, msg: Clock_msg) -> None:
+        """Judge a /clock sample of this node's own reader; a usable one becomes the newest clock."""
+        judged = self.clock_monitor.judge(msg.clock.sec, msg.clock.nanosec)
+        if not judged.usable:
+            self._clock_refused(judged)
+            return
+        if judged.text:
+            self._reject(topics.CLOCK, judged.verdict.value, judged.text)  # logged once, throttled
+        self._clock_s = judged.t_s
+
+    def _clock_refused(self, judged: object) -> None:
+        self._reject(topics.CLOCK, judged.verdict.value, judged.text)
+
+    def _watch_inputs(self) -> None:
+        """Every 0.2 s: hold, with the cause, while the clock is too coarse or every state is rejected."""
+        now = self._now()
+        self.loop.set_inhibit(self.clock_monitor.coarse() if self._clock_sub is not None else None, now, "clock")
+        self.loop.set_inhibit(self.starvation.cause(time.monotonic()), now, "input")
+        self._drain_events()
 
     def _now(self) -> float:
         """[s] the node's ROS clock; with sim time, the newest /clock message waiting, taken now.
@@ -326,7 +354,7 @@ class ControllerNode(Node):
             with self._clock_sub.handle:
                 taken = self._clock_sub.handle.take_message(Clock_msg, False)
             if taken is not None:
-                self._clock_s = stamp_to_s(taken[0].clock)
+                self._take_clock(taken[0])
             if self._clock_s is not None:
                 return max(self._clock_s, ros_now)
         return ros_now
@@ -363,6 +391,7 @@ class ControllerNode(Node):
         verdict = self.loop.offer_state(q, qd, stamp_to_s(msg.header.stamp), now)
         if verdict is None:
             self._last_q = q
+            self.starvation.accepted()
             return True
         if verdict != "repeat":
             self._reject_state(verdict)
@@ -374,11 +403,13 @@ class ControllerNode(Node):
             return arm_state(msg, self._index_cache)
         except BaxterDacError as exc:
             self.rejected_states += 1
+            self.starvation.rejected(str(exc), time.monotonic())
             self._reject(topics.JOINT_STATES, type(exc).__name__, str(exc))
             return None
 
     def _reject_state(self, verdict: str) -> None:
         self.rejected_states += 1
+        self.starvation.rejected(verdict, time.monotonic())
         reason = ("stamp ahead of the clock" if "ahead" in verdict else "position jump" if "jumped" in verdict
                   else "same stamp, other values" if "repeats" in verdict else "stamp older than the last state")
         self._reject(topics.JOINT_STATES, reason, verdict)
@@ -407,6 +438,7 @@ class ControllerNode(Node):
         if verdict is None or verdict == "repeat":
             if verdict is None:
                 self._last_q = q
+                self.starvation.accepted()
             self._control(now)
         else:
             self._reject_state(verdict)

@@ -61,7 +61,11 @@ def arm_state(msg: object, index_cache: dict | None = None) -> tuple[np.ndarray,
     if len(msg.position) != len(names):
         raise ShapeError(f"position: expected {len(names)} values (one per name), got {len(msg.position)}")
     if len(msg.velocity) != len(names):
-        raise ShapeError(f"velocity: expected {len(names)} values (one per name), got {len(msg.velocity)}")
+        if len(msg.velocity) == 0:
+            raise ShapeError(f"velocity: missing for {list(JOINT_NAMES[:2])} … (the array is empty; the controller "
+                             "needs a measured velocity for each of the 7 right-arm joints)")
+        raise ShapeError(f"velocity: expected {len(names)} values (one per name), got {len(msg.velocity)} (the "
+                         "controller needs a measured velocity for each right-arm joint, in name order)")
     q = np.asarray(msg.position, dtype=float)[idx]
     qd = np.asarray(msg.velocity, dtype=float)[idx]
     for field, arr, bound, unit in (("position", q, MAX_ABS_Q, "rad"), ("velocity", qd, MAX_ABS_QD, "rad/s")):

@@ -65,9 +65,25 @@ def run_node(label: str, factory: Callable[[], object], args: list[str] | None =
     # collector's generations, so a full collection no longer walks it and stalls the control loop.
     gc.collect()
     gc.freeze()
+    reported: set[str] = set()
     try:
         while not stop[0] and rclpy.ok():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            try:
+                executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                raise
+            except Exception as exc:  # noqa: BLE001 - a callback of rclpy's own raised on a message it took
+                # The node's own callbacks catch what they reject; this is the net under rclpy's (time
+                # source, parameter and action services). The message is dropped, the node goes on; each
+                # kind of failure is reported once, and a node that holds state is told (it may hold the arm).
+                key = f"{type(exc).__name__}: {exc}"
+                if key not in reported and len(reported) < 100:
+                    reported.add(key)
+                    print(f"{label}: a message was dropped: an rclpy callback raised {key}", file=sys.stderr,
+                          flush=True)
+                on_fault = getattr(node, "on_callback_fault", None)
+                if on_fault is not None:
+                    on_fault(key)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

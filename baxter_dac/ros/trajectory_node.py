@@ -16,6 +16,7 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from baxter_dac import params as P
 from baxter_dac.ros import topics
+from baxter_dac.ros.clock_guard import guard_time_source
 from baxter_dac.ros.convert import trajectory_to_msg
 from baxter_dac.ros.main import run_node
 from baxter_dac.ros.params import declare
@@ -46,6 +47,7 @@ class TrajectoryNode(Node):
         params = [Parameter(k, value=v) for k, v in (overrides or {}).items()]
         super().__init__("baxter_dac_trajectory", context=context, parameter_overrides=params)
         values = declare(self, _SPECS)
+        guard_time_source(self, lambda j: self.get_logger().warning(j.text, throttle_duration_sec=1.0))
         scen = Scenario.from_params({k: v for k, v in values.items() if k in P.ALL_PARAMS})
         self.traj = scen.trajectory()
         self.pub = self.create_publisher(JointTrajectoryMsg, topics.TRAJECTORY, topics.LATCHED_QOS)

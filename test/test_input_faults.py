@@ -1,0 +1,146 @@
+"""Single messages that used to break the loop or leave the user guessing, sent to a real controller over DDS."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("baxter_core_msgs.msg")
+
+from baxter_core_msgs.msg import JointCommand  # noqa: E402
+from builtin_interfaces.msg import Time  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from rosutil import NodeProcess, spin_for, spin_until  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import String  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg  # noqa: E402
+
+from baxter_dac.joints import JOINT_NAMES  # noqa: E402
+from baxter_dac.pick_and_place import Q_START  # noqa: E402
+from baxter_dac.ros import topics  # noqa: E402
+from baxter_dac.ros.convert import s_to_stamp, trajectory_to_msg  # noqa: E402
+from baxter_dac.trajectory import JointTrajectory  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def _rig(tmp_path, node, ex, sim_time: bool, **extra):  # noqa: ANN001, ANN202
+    params = {"controller.type": "dac", "supervisor.min_step_rate_hz": 20.0, "supervisor.gap_s": 0.5,
+              "supervisor.state_timeout_s": 0.5, **extra}
+    ctrl = NodeProcess("baxter_dac.ros.controller_node", params, tmp_path, "controller", sim_time=sim_time)
+    commands: list = []
+    supervisor: list[str] = []
+    node.create_subscription(JointCommand, topics.JOINT_COMMAND, commands.append, topics.STREAM_QOS)
+    node.create_subscription(String, topics.SUPERVISOR, lambda m: supervisor.append(m.data), topics.LATCHED_QOS)
+    state_pub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_QOS)
+    traj_pub = node.create_publisher(JointTrajectoryMsg, topics.TRAJECTORY, topics.LATCHED_QOS)
+    assert spin_until(ex, lambda: state_pub.get_subscription_count() > 0, 30), ctrl.log()
+    return ctrl, commands, supervisor, state_pub, traj_pub
+
+
+def _state(stamp: Time, velocity: list | None = None) -> JointState:
+    msg = JointState(name=list(JOINT_NAMES), position=list(Q_START),
+                     velocity=[0.0] * 7 if velocity is None else velocity)
+    msg.header.stamp = stamp
+    return msg
+
+
+def test_a_negative_clock_sample_is_refused_and_the_controller_keeps_commanding(tmp_path, ros) -> None:  # noqa: ANN001
+    """One /clock at −5 s, on a reliable and a best-effort writer (rclpy's own reader): logged, node alive, commanding."""
+    node, ex = ros
+    ctrl, commands, _sup, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=True)
+    try:
+        clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_PUB_QOS)
+        be_pub = node.create_publisher(Clock, topics.CLOCK, BEST_EFFORT)
+        assert spin_until(ex, lambda: clock_pub.get_subscription_count() >= 2, 30), ctrl.log()
+        traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 30.0], [Q_START, Q_START])))
+        before = 0
+        for k in range(500):
+            stamp = s_to_stamp(1.0 + 0.01 * k)
+            if k == 250:
+                before = len(commands)
+                bad = Clock(clock=Time(sec=-5, nanosec=0))
+                clock_pub.publish(bad)
+                be_pub.publish(bad)
+                spin_for(ex, 0.05)  # taken before the next sample replaces it (both readers keep one)
+            clock_pub.publish(Clock(clock=stamp))
+            state_pub.publish(_state(stamp))
+            spin_for(ex, 0.01)
+        assert ctrl.alive(), ctrl.log()
+    finally:
+        ctrl.stop()
+    log = ctrl.log()
+    assert "negative time" in log and "Traceback" not in log, log
+    assert before > 50 and len(commands) - before > 100, (before, len(commands), log)
+
+
+def test_repeated_allowed_gain_steps_stop_at_the_ceiling(tmp_path, ros) -> None:  # noqa: ANN001
+    """dac.alpha1 doubled once a second: the first set is accepted, the second refused naming the ceiling."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    from baxter_dac.controllers.dac import TABLE2
+
+    node, ex = ros
+    ctrl, *_ = _rig(tmp_path, node, ex, sim_time=False)
+    try:
+        setp = node.create_client(SetParameters, "/baxter_dac_controller/set_parameters")
+        assert spin_until(ex, setp.service_is_ready, 30), ctrl.log()
+        answers = []
+        value = np.asarray(TABLE2.alpha1, dtype=float)
+        for _ in range(3):
+            value = value * 2.0
+            fut = setp.call_async(SetParameters.Request(
+                parameters=[Parameter("dac.alpha1", value=[float(x) for x in value]).to_parameter_msg()]))
+            assert spin_until(ex, fut.done, 10)
+            answers.append(fut.result().results[0])
+            time.sleep(1.05)
+    finally:
+        ctrl.stop()
+    assert answers[0].successful, answers[0].reason
+    assert not answers[1].successful and "around its start value" in answers[1].reason, answers[1].reason
+    assert not answers[2].successful
+
+
+def test_states_without_velocities_name_the_cause_in_the_supervisor(tmp_path, ros) -> None:  # noqa: ANN001
+    """Joint states with an empty velocity array: the supervisor says every state is rejected and why."""
+    node, ex = ros
+    ctrl, commands, supervisor, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=False)
+    try:
+        traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 30.0], [Q_START, Q_START])))
+        ok = spin_until(ex, lambda: (state_pub.publish(_state(node.get_clock().now().to_msg(), velocity=[]))
+                                     or any("every joint state rejected" in s for s in supervisor)), 20)
+        assert ok, (supervisor, ctrl.log())
+    finally:
+        ctrl.stop()
+    text = next(s for s in supervisor if "every joint state rejected" in s)
+    assert "velocity: missing" in text and "none accepted" in text, text
+    assert not commands
+
+
+def test_a_coarse_clock_is_named_as_the_cause_of_the_hold(tmp_path, ros) -> None:  # noqa: ANN001
+    """/clock at 10 Hz under a 100 Hz loop: the supervisor names the clock's step, not only a stall."""
+    node, ex = ros
+    ctrl, _commands, supervisor, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=True)
+    try:
+        clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_PUB_QOS)
+        assert spin_until(ex, lambda: clock_pub.get_subscription_count() > 0, 30), ctrl.log()
+        traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 60.0], [Q_START, Q_START])))
+        deadline = time.monotonic() + 25.0
+        k = 0
+        while time.monotonic() < deadline and not any("/clock advances in" in s for s in supervisor):
+            t = 1.0 + 0.01 * k
+            if k % 10 == 0:
+                clock_pub.publish(Clock(clock=s_to_stamp(t)))
+            state_pub.publish(_state(s_to_stamp(t)))
+            spin_for(ex, 0.01)
+            k += 1
+    finally:
+        ctrl.stop()
+    text = next((s for s in supervisor if "/clock advances in" in s), "")
+    assert "0.1 s steps" in text and "0.01 s control period" in text, (supervisor, ctrl.log())
