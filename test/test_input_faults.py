@@ -144,3 +144,64 @@ def test_a_coarse_clock_is_named_as_the_cause_of_the_hold(tmp_path, ros) -> None
         ctrl.stop()
     text = next((s for s in supervisor if "/clock advances in" in s), "")
     assert "0.1 s steps" in text and "0.01 s control period" in text, (supervisor, ctrl.log())
+
+
+SEND_HUGE_GOAL = r"""
+import sys, rclpy
+from rclpy.action import ActionClient
+from control_msgs.action import FollowJointTrajectory
+from trajectory_msgs.msg import JointTrajectoryPoint
+from baxter_dac.joints import JOINT_NAMES
+from baxter_dac.ros.convert import s_to_duration
+n = int(sys.argv[1])
+rclpy.init()
+node = rclpy.create_node("huge_goal_sender")
+client = ActionClient(node, FollowJointTrajectory, "/baxter_dac_controller/follow_joint_trajectory")
+assert client.wait_for_server(timeout_sec=30)
+goal = FollowJointTrajectory.Goal()
+goal.trajectory.joint_names = list(JOINT_NAMES)
+goal.trajectory.points = [JointTrajectoryPoint(positions=[0.0] * 7, time_from_start=s_to_duration(0.01 * (i + 1)))
+                          for i in range(n)]
+print("sending", flush=True)
+fut = client.send_goal_async(goal)
+rclpy.spin_until_future_complete(node, fut, timeout_sec=60)
+print("accepted" if fut.result().accepted else "rejected", flush=True)
+"""
+
+
+def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, ros) -> None:  # noqa: ANN001
+    """A 100 000-point goal (sent from another process) is rejected; the commands keep coming, no gap ≥ 0.1 s."""
+    import subprocess
+    import sys
+
+    from baxter_dac.ros.env import localhost_env
+
+    pytest.importorskip("control_msgs.action")
+    node, ex = ros
+    arrivals: list[float] = []  # [s] steady times of the commands
+    ctrl, _commands, _sup, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=False)
+    node.create_subscription(JointCommand, topics.JOINT_COMMAND, lambda _m: arrivals.append(time.monotonic()),
+                             topics.STREAM_QOS)
+    sender = None
+    try:
+        traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 120.0], [Q_START, Q_START])))
+        sender = subprocess.Popen([sys.executable, "-c", SEND_HUGE_GOAL, "100000"], env=localhost_env(),
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline and sender.poll() is None:
+            state_pub.publish(_state(node.get_clock().now().to_msg()))
+            spin_for(ex, 0.01)
+        for _ in range(100):  # 1 s more after the answer
+            state_pub.publish(_state(node.get_clock().now().to_msg()))
+            spin_for(ex, 0.01)
+        out = sender.communicate(timeout=10)[0]
+    finally:
+        if sender is not None and sender.poll() is None:
+            sender.kill()
+        ctrl.stop()
+    log = ctrl.log()
+    assert "rejected" in out and "got 100000" in log, (out, log)
+    gaps = np.diff(np.asarray(arrivals))
+    print(f"commands: {len(arrivals)}, longest gap {gaps.max() * 1e3:.1f} ms")
+    assert len(arrivals) > 200 and gaps.max() < 0.1, (len(arrivals), gaps.max(), log)
+    assert "no control step" not in log, log

@@ -162,7 +162,9 @@ class ControllerNode(Node):
             defaults = Tolerances(path_position=np.asarray(self.values["action.path_tolerance"]),
                                   goal_position=np.asarray(self.values["action.goal_tolerance"]),
                                   goal_time_s=float(self.values["action.goal_time_s"]))
-            self.fjt = FollowJointTrajectoryServer(self, defaults)
+            self.fjt = FollowJointTrajectoryServer(self, defaults, bool(self.values["action.own_process"]))
+            if self.values["action.own_process"]:
+                self.create_timer(0.01, self.fjt.poll_relay, clock=Clock(clock_type=ClockType.STEADY_TIME))
             self._state_msg = JointTrajectoryControllerState
             self.state_pub = self.create_publisher(JointTrajectoryControllerState, "~/controller_state", 10,
                                                    event_callbacks=topics.QUIET_PUB)

@@ -17,16 +17,23 @@ Semantics of ros2_controllers' joint_trajectory_controller, on top of the loop c
 
 The coroutine of each goal waits on an rclpy future that the control period resolves, so nothing
 blocks the executor.
+
+With ``action.own_process`` (the default) the rclpy action server runs in a child process
+(:mod:`baxter_dac.ros.action_process`), where rclpy decodes goals of any size; this class then
+receives the goals that passed the goal-time checks through a pipe and answers through it, and the
+semantics above are the same.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import multiprocessing
 
 import numpy as np
 from control_msgs.action import FollowJointTrajectory
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.task import Future
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -35,6 +42,7 @@ from baxter_dac.goal import GoalMonitor, GoalStatus, Tolerances
 from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.loop import Mode
 from baxter_dac.ros.convert import s_to_duration, stamp_to_s, trajectory_from_msg
+from baxter_dac.ros.goal_check import goal_refusal, merged_tolerances
 from baxter_dac.trajectory import JointTrajectory
 
 Result = FollowJointTrajectory.Result
@@ -43,10 +51,29 @@ Result = FollowJointTrajectory.Result
 @dataclasses.dataclass
 class _Job:
     handle: object
-    done: Future
-    conversion: concurrent.futures.Future
-    tolerances: Tolerances
+    done: Future | None  # in-process goals: resolved with (status, code, text); relayed goals: None
+    conversion: concurrent.futures.Future  # -> (goal, tolerances, JointTrajectory)
+    tolerances: Tolerances | None = None
     monitor: GoalMonitor | None = None
+
+
+class _RelayedHandle:
+    """A goal of the action process: the parts of rclpy's ServerGoalHandle this server uses."""
+
+    def __init__(self, gid: bytes, send: object) -> None:
+        self.gid = gid
+        self._send = send
+        self.request: FollowJointTrajectory.Goal | None = None  # set when decoded
+        self.is_cancel_requested = False
+
+    def publish_feedback(self, fb: FollowJointTrajectory.Feedback) -> None:
+        self._send(("feedback", self.gid, serialize_message(fb)))
+
+
+def _decode(data: bytes, defaults: Tolerances) -> tuple:
+    """Worker thread: a relayed goal's message, tolerances and trajectory (raises BaxterDacError)."""
+    goal = deserialize_message(data, FollowJointTrajectory.Goal)
+    return goal, merged_tolerances(goal, defaults), trajectory_from_msg(goal.trajectory)
 
 
 def _point(q: np.ndarray, qd: np.ndarray) -> JointTrajectoryPoint:
@@ -62,52 +89,81 @@ class FollowJointTrajectoryServer:
 
     """
 
-    def __init__(self, node: object, defaults: Tolerances) -> None:
-        """Create the server ``~/follow_joint_trajectory``."""
+    def __init__(self, node: object, defaults: Tolerances, own_process: bool = False) -> None:
+        """Create the server ``~/follow_joint_trajectory`` (in a child process if ``own_process``)."""
         self.node = node
         self.defaults = defaults
         self._pending: list[_Job] = []
         self.active: _Job | None = None
-        self.server = ActionServer(node, FollowJointTrajectory, "~/follow_joint_trajectory",
-                                   execute_callback=self._execute, goal_callback=self._on_goal,
-                                   cancel_callback=lambda _h: CancelResponse.ACCEPT)
+        self.server = None
+        self._conn = None
+        self._proc = None
+        self._relayed: dict[bytes, _Job] = {}
+        self._relay_lost = False
+        name = f"{node.get_fully_qualified_name()}/follow_joint_trajectory"
+        if not own_process:
+            self.server = ActionServer(node, FollowJointTrajectory, name,
+                                       execute_callback=self._execute, goal_callback=self._on_goal,
+                                       cancel_callback=lambda _h: CancelResponse.ACCEPT)
+            return
+        from baxter_dac.ros import action_process
+
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        args = dataclasses.asdict(defaults)
+        self._proc = ctx.Process(target=action_process.serve, daemon=True, name="follow_joint_trajectory",
+                                 args=(child, name, f"{node.get_name()}_action", node.get_namespace(),
+                                       int(node.values["supervisor.max_trajectory_points"]), args))
+        self._proc.start()
+        child.close()
+
+    # ----- the relay from the action process -----
+    def poll_relay(self) -> None:
+        """Take the relayed goals and cancel requests (called by the node's intake timer)."""
+        if self._conn is None or self._relay_lost:
+            return
+        try:
+            while self._conn.poll():
+                kind, gid, *rest = self._conn.recv()
+                if kind == "goal":
+                    handle = _RelayedHandle(gid, self._send)
+                    job = _Job(handle, None, self.node._validator.submit(_decode, rest[0], self.defaults))
+                    self._relayed[gid] = job
+                    self._pending.append(job)
+                elif kind == "cancel" and gid in self._relayed:
+                    self._relayed[gid].handle.is_cancel_requested = True
+        except (EOFError, OSError):
+            self._relay_lost = True
+            self.node.get_logger().error("follow_joint_trajectory: the action process ended; goals are no longer "
+                                         "served (the topic interface still works)")
+            for job in list(self._relayed.values()):
+                self._finish(job, "aborted", Result.INVALID_GOAL, "the action process ended")
+
+    def _send(self, item: tuple) -> None:
+        if self._conn is not None and not self._relay_lost:
+            try:
+                self._conn.send(item)
+            except (BrokenPipeError, OSError):
+                self._relay_lost = True
 
     # ----- goal intake -----
     def _on_goal(self, goal: FollowJointTrajectory.Goal) -> GoalResponse:
-        traj = goal.trajectory
-        names = list(traj.joint_names)
-        limit = int(self.node.values["supervisor.max_trajectory_points"])
-        reason = None
-        if sorted(names) != sorted(JOINT_NAMES):
-            reason = f"joint_names: expected the 7 right-arm joints {list(JOINT_NAMES)}, got {names}"
-        elif not traj.points or len(traj.points) > limit:
-            reason = f"points: expected 1 to {limit} points, got {len(traj.points)}"
-        elif goal.multi_dof_trajectory.points or goal.multi_dof_trajectory.joint_names:
-            reason = "multi_dof_trajectory: not supported"
-        else:
-            try:
-                self._tolerances(goal)
-            except BaxterDacError as exc:
-                reason = str(exc)
+        reason = goal_refusal(goal, int(self.node.values["supervisor.max_trajectory_points"]), self.defaults)
         if reason is not None:
             self.node.get_logger().error(f"follow_joint_trajectory: goal rejected: {reason}")
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _tolerances(self, goal: FollowJointTrajectory.Goal) -> Tolerances:
-        return self.defaults.merged([(t.name, t.position, t.velocity) for t in goal.path_tolerance],
-                                    [(t.name, t.position, t.velocity) for t in goal.goal_tolerance],
-                                    stamp_to_s(goal.goal_time_tolerance))
-
     async def _execute(self, handle: object) -> Result:
         goal = handle.request
         done = Future()
         try:
-            tol = self._tolerances(goal)
+            merged_tolerances(goal, self.defaults)
         except BaxterDacError as exc:
             handle.abort()
             return Result(error_code=Result.INVALID_GOAL, error_string=str(exc))
-        job = _Job(handle, done, self.node._validator.submit(trajectory_from_msg, goal.trajectory), tol)
+        job = _Job(handle, done, self.node._validator.submit(
+            lambda: (goal, merged_tolerances(goal, self.defaults), trajectory_from_msg(goal.trajectory))))
         self._pending.append(job)
         status, code, text = await done
         if status == "succeeded":
@@ -116,13 +172,20 @@ class FollowJointTrajectoryServer:
             handle.canceled()
         else:
             handle.abort()
-        if text:
-            self.node.get_logger().warning(f"follow_joint_trajectory: {status}: {text}")
         return Result(error_code=code, error_string=text)
 
     def _finish(self, job: _Job, status: str, code: int, text: str = "") -> None:
-        if not job.done.done():
+        if job.done is None:  # relayed
+            if self._relayed.pop(job.handle.gid, None) is not None:
+                self._send(("result", job.handle.gid, status, code, text))
+            else:
+                text = ""  # already ended: not reported twice
+        elif not job.done.done():
             job.done.set_result((status, code, text))
+        else:
+            text = ""  # already ended: not reported twice
+        if text:
+            self.node.get_logger().warning(f"follow_joint_trajectory: {status}: {text}")
         if self.active is job:
             self.active = None
 
@@ -139,10 +202,10 @@ class FollowJointTrajectoryServer:
             if not job.conversion.done():
                 continue
             self._pending.remove(job)
-            msg = job.handle.request.trajectory
             try:
-                traj = job.conversion.result()
-                stamp = stamp_to_s(msg.header.stamp)
+                goal, job.tolerances, traj = job.conversion.result()
+                job.handle.request = goal
+                stamp = stamp_to_s(goal.trajectory.header.stamp)
                 line = loop.set_trajectory(traj, stamp, now)
             except BaxterDacError as exc:
                 code = Result.OLD_HEADER_TIMESTAMP if "ended" in str(exc) else Result.INVALID_GOAL
@@ -192,7 +255,13 @@ class FollowJointTrajectoryServer:
             self.node.loop.set_trajectory(JointTrajectory([0.0], [measured[0]]), 0.0, now)
 
     def shutdown(self) -> None:
-        """Abort every goal (the node stops)."""
+        """Abort every goal (the node stops); the action process ends when its pipe closes."""
         for job in [*self._pending, *([self.active] if self.active else [])]:
             self._finish(job, "aborted", Result.INVALID_GOAL, "the controller is stopping")
-        self.server.destroy()
+        if self.server is not None:
+            self.server.destroy()
+        if self._conn is not None:
+            self._conn.close()
+            self._proc.join(timeout=2.0)
+            if self._proc.is_alive():
+                self._proc.terminate()
