@@ -45,6 +45,7 @@ import numpy as np
 
 from baxter_dac.controllers.base import Controller
 from baxter_dac.errors import BaxterDacError, ConfigError, TrajectoryError
+from baxter_dac.execution_monitor import Execution, ExecutionMonitor
 from baxter_dac.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, per_joint
 from baxter_dac.trajectory import JointTrajectory, _quintic_coeffs
 
@@ -92,6 +93,9 @@ class LoopConfig:
             (a flood on 2 cores) had stepped it at 40–60 Hz with 5–40 ms from state to command: E1 then
             ran to 1.75–2.7 rad/s.
         rate_window_s: [s] the window of that rate.
+        check_torque_execution: HOLD when the arm's response shows that the torque commands are not
+            executed as torques (:mod:`baxter_dac.execution_monitor`: a bridge that turns them into velocity
+            commands, or a robot that ignores them); held until a new trajectory.
 
     """
 
@@ -114,6 +118,7 @@ class LoopConfig:
     jump_confirm_states: int = 3
     min_step_rate_hz: float = 60.0
     rate_window_s: float = 0.5
+    check_torque_execution: bool = True
 
     def __post_init__(self) -> None:
         """Check every value (positive times, 7 positive per-joint bounds)."""
@@ -268,6 +273,9 @@ class TrackingLoop:
         self._new_state_times: deque[float] = deque()
         self._rate_state: tuple | None = None  # the last state counted there
         self._rate_origin = np.inf  # [s] clock time of the first one counted (since the start or a clock jump)
+        self.execution = (ExecutionMonitor(config.dt, controller.torque_limits) if config.check_torque_execution
+                          else None)
+        self._exec_primed = False  # the previous period sent a torque (its response can be judged)
         # The states are validated where they are converted (finite (7,) float64): the law's fast path.
         self._step = getattr(controller, "step_unchecked", controller.step)
 
@@ -497,6 +505,8 @@ class TrackingLoop:
             raise TrajectoryError(f"header.stamp: the trajectory ended {now - start - traj.end_time:.3f} s ago "
                                   "(start + last time_from_start is in the past)")
         self._pending = (traj, start)
+        if "execution" in self._inhibits:
+            self.set_inhibit(None, now, "execution")  # a new trajectory is a new try, judged afresh
         if self.mode == Mode.IDLE:
             self._idle_reason = "trajectory accepted, waiting for a fresh joint state to start it"
             if self._inhibit is None:
@@ -507,6 +517,14 @@ class TrackingLoop:
 
     # ----- supervisor -----
     def _enter_hold(self, now: float, reason: str, tracking: bool, q: np.ndarray | None) -> None:
+        if tracking and self._exec_primed and "execution" not in self._inhibits:
+            # a tracking fault in the first periods of a bridge's conversion: name that cause, no re-entry
+            verdict = self.execution.judge()
+            if verdict.execution in (Execution.VELOCITY_LIKE, Execution.NO_RESPONSE):
+                self._inhibits["execution"] = verdict.text
+                self._inhibit = next(iter(self._inhibits.values()))
+                reason = f"{verdict.text} [{reason}]"
+                tracking = False
         if tracking:
             self._reentries += 1
         self.mode = Mode.HOLD
@@ -517,6 +535,9 @@ class TrackingLoop:
         self._need_fresh = True
         self._fault_time = now
         self._blend = None
+        self._exec_primed = False
+        if self.execution is not None:
+            self.execution.reset()
         self.ctrl.reset()  # adaptation reset: re-entry starts the law afresh from the measured state
         self.counts["holds"] += 1
         left = self.cfg.max_reentries - self._reentries
@@ -676,6 +697,11 @@ class TrackingLoop:
             self._enter_hold(now, f"joint {j + 1} is {np.degrees(err[j]):.1f}° off the reference "
                                   f"(> path tolerance {np.degrees(cfg.path_tolerance[j]):.1f}°)", tracking=True, q=q)
             return self._hold_period(now, self._state, True)
+        if self._exec_primed:
+            verdict = self.execution.observe(q, qd, self._tau_prev, qd_r)
+            if verdict is not None and verdict.execution in (Execution.VELOCITY_LIKE, Execution.NO_RESPONSE):
+                self.set_inhibit(verdict.text, now, "execution")
+                return self._hold_period(now, self._state, True)
         try:
             tau = self._step(q, qd, q_r, qd_r, qdd_r, dt)
         except BaxterDacError as exc:
@@ -700,6 +726,7 @@ class TrackingLoop:
         elif self._sat_since.min() < np.inf:
             self._sat_since.fill(np.inf)
         self._tau_prev = tau
+        self._exec_primed = self.execution is not None
         self._used_stamp = stamp
         self._last_step_now = now
         self.counts["steps"] += 1

@@ -205,6 +205,9 @@ SUPERVISOR_PARAMS = [
     ParamSpec("supervisor.jump_confirm_states", "int", 3, "",
               "consecutive agreeing states that turn a jump into a robot restart (HOLD where the arm now is); "
               "a lone jumped state is rejected", 1, 1000),
+    ParamSpec("supervisor.check_torque_execution", "bool", True, "",
+              "HOLD when the arm responds to the torque commands as a velocity-mode robot would (baxter_bridge "
+              "built with SAFE_CMD) or not at all; held until a new trajectory", read_only=True),
     ParamSpec("supervisor.max_trajectory_points", "int", 1000, "", "trajectories with more points are rejected "
               "(counted in the serialized message, before it is decoded)", 1, 1_000_000),
     ParamSpec("supervisor.max_gain_change", "float", 2.0, "",
@@ -270,6 +273,9 @@ SIM_PARAMS = [
     ParamSpec("noise.q_std_rad", "float", 0.0, "rad", "std of white noise on measured q", 0.0, 1.0),
     ParamSpec("noise.qd_std_rad_s", "float", 0.0, "rad/s", "std of white noise on measured q̇", 0.0, 10.0),
     ParamSpec("seed", "int", 0, "", "random seed (noise)", 0, 2**31 - 1),
+    ParamSpec("bridge_safe_cmd", "bool", False, "",
+              "execute TORQUE_MODE and RAW_POSITION_MODE commands as VELOCITY_MODE with the same values, as "
+              "baxter_bridge built with its default SAFE_CMD does (to reproduce that failure)", read_only=True),
     *MODEL_PARAMS,
 ]
 
@@ -314,6 +320,15 @@ CONTROLLER_ROS_PARAMS = [
               read_only=True),
     ParamSpec("robot.hold_on_exit", "bool", True, "",
               "on stop, leave torque mode with a POSITION_MODE hold of the measured position"),
+    ParamSpec("robot.suppress_cuff_interaction", "bool", True, "",
+              "publish suppress_cuff_interaction with every torque command (a hand on the cuff would switch the "
+              "arm to zero-g; baxter_examples joint_torque_springs.py)", read_only=True),
+    ParamSpec("robot.joint_state_publish_rate_hz", "int", -1, "Hz",
+              "set /robot/joint_state_publish_rate at start and back to 100 Hz on exit (-1: the control rate "
+              "when above the robot's 100 Hz, else leave it; 0: leave it)", -1, 1000, read_only=True),
+    ParamSpec("robot.restore_on_exit", "bool", True, "",
+              "on stop, set back the command timeout (0.2 s) and the joint-state rate (100 Hz) this controller "
+              "set, and disable the robot if this controller enabled it", read_only=True),
     ParamSpec("state_publish_rate_hz", "float", 25.0, "Hz",
               "rate of ~/controller_state and of the action feedback", 0.1, 1000.0, read_only=True),
     _pj("action.path_tolerance", [0.0] * 7, "rad",

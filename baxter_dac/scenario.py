@@ -171,6 +171,7 @@ class Scenario:
             noise_q_std=float(p["noise.q_std_rad"]),
             noise_qd_std=float(p["noise.qd_std_rad_s"]),
             seed=int(p["seed"]),
+            bridge_safe_cmd=bool(p["bridge_safe_cmd"]),
         )
 
     def to_dict(self) -> dict[str, object]:

@@ -27,13 +27,14 @@ class Command:
 def parse_command(mode: int, names: Sequence[str], command: Sequence[float]) -> Command | str:
     """Validate a JointCommand's fields; return a :class:`Command` or the reason it is rejected.
 
-    Accepted: TORQUE_MODE and POSITION_MODE with exactly the 7 right-arm joints in any order,
-    as many values as names, all finite, positions within the joint limits. Everything else is
-    refused with the reason.
+    Accepted: the four modes of ``baxter_core_msgs/JointCommand`` with exactly the 7 right-arm joints
+    in any order, as many values as names, all finite, positions (POSITION_MODE, RAW_POSITION_MODE)
+    within the joint limits. Everything else is refused with the reason. Magnitudes of torques and
+    velocities are the simulator's to judge (:meth:`baxter_sim.simulator.ArmSimulator.apply_command`).
     """
-    if mode not in (TORQUE_MODE, POSITION_MODE):
-        name = MODE_NAMES.get(mode, f"unknown mode {mode}")
-        return f"mode: {name} is not supported by the simulator (use TORQUE_MODE=3 or POSITION_MODE=1)"
+    if mode not in MODE_NAMES:
+        return (f"mode: unknown mode {mode} (POSITION_MODE=1, VELOCITY_MODE=2, TORQUE_MODE=3, "
+                "RAW_POSITION_MODE=4)")
     names = list(names)
     if len(names) != len(command):
         return f"command: {len(command)} values for {len(names)} names"
@@ -51,7 +52,7 @@ def parse_command(mode: int, names: Sequence[str], command: Sequence[float]) -> 
         return f"command: non-finite value for {bad}"
     order = [names.index(n) for n in JOINT_NAMES]
     values = values[order]
-    if mode == POSITION_MODE:
+    if mode in (POSITION_MODE, RAW_POSITION_MODE):
         out = np.flatnonzero((values < Q_LOWER) | (values > Q_UPPER))
         if out.size:
             j = int(out[0])

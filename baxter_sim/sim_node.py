@@ -2,12 +2,20 @@
 
 Publishes ``/robot/joint_states`` (all joints of the robot, alphabetical like
 the real Baxter; the right arm simulated, the others still) and ``/clock``;
-takes ``baxter_core_msgs/JointCommand`` on ``/robot/limb/right/joint_command``,
-``std_msgs/Empty`` on ``.../suppress_gravity_compensation``, ``std_msgs/Float64``
-on ``.../joint_command_timeout`` and ``std_msgs/Bool`` on ``/robot/set_super_enable``.
-Like the real robot it publishes its enable state on ``/robot/state``
-(``baxter_core_msgs/AssemblyState``, :data:`ROBOT_STATE_RATE_HZ` and at every change; while
-disabled every command is rejected). It also publishes ``/robot_description`` (``std_msgs/String``,
+takes ``baxter_core_msgs/JointCommand`` on ``/robot/limb/right/joint_command`` in the four modes
+the robot executes (POSITION, VELOCITY, TORQUE, RAW_POSITION), ``std_msgs/Empty`` on
+``.../suppress_gravity_compensation`` and ``.../suppress_cuff_interaction``, ``std_msgs/Float64``
+on ``.../joint_command_timeout``, ``std_msgs/UInt16`` on ``/robot/joint_state_publish_rate`` and
+the enable interface of baxter_interface's RobotEnable: ``std_msgs/Bool`` on
+``/robot/set_super_enable``, ``std_msgs/Empty`` on ``/robot/set_super_reset`` and ``/robot/set_super_stop``.
+Like the real robot it publishes ``/robot/state`` (``baxter_core_msgs/AssemblyState``:
+enabled, stopped, error, e-stop button and source; :data:`ROBOT_STATE_RATE_HZ` and at every change);
+a stopped robot is enabled only after a reset, and a reset is refused while the e-stop is pressed.
+Test hooks the real robot has as hardware: ``/sim/estop`` (press/release), ``/sim/cuff`` (a hand on
+the cuff: zero-g unless suppress_cuff_interaction arrives faster than 5 Hz), ``/sim/error``.
+The scenario parameter ``bridge_safe_cmd`` reproduces baxter_bridge's default build, which forwards
+TORQUE and RAW_POSITION commands as VELOCITY with the same numbers.
+It also publishes ``/robot_description`` (``std_msgs/String``,
 transient local, depth 1: a late subscriber gets it) with the URDF it simulates
 (:func:`baxter_sim.urdf.reduced_urdf` of the scenario's model, payload included, with the
 visual meshes as ``file://`` URIs) and ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``,
@@ -45,7 +53,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty, Float64, String
+from std_msgs.msg import Bool, Empty, Float64, String, UInt16
 
 from baxter_dac import params as P
 from baxter_dac.errors import ConfigError
@@ -57,7 +65,6 @@ from baxter_dac.ros.main import run_node
 from baxter_dac.ros.params import declare, on_set
 from baxter_dac.scenario import Scenario
 from baxter_sim.build import build_simulator, schedule_payload
-from baxter_sim.simulator import TORQUE
 from baxter_sim.urdf import reduced_urdf
 
 #: Joints the real Baxter reports besides the right arm (held still here), alphabetical with the arm.
@@ -122,6 +129,15 @@ class SimNode(Node):
         self.create_subscription(Float64, topics.SPEED_RATIO, self._on_speed_ratio, 10,
                                  event_callbacks=topics.QUIET_SUB)
         self.create_subscription(Bool, topics.ENABLE, self._on_enable, 10, event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Empty, topics.RESET, self._on_reset, 10, event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Empty, topics.STOP, self._on_stop, 10, event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Empty, topics.SUPPRESS_CUFF, lambda _m: self.sim.suppress_cuff_interaction(), 10,
+                                 event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(UInt16, topics.JOINT_STATE_RATE, self._on_state_rate, 10,
+                                 event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Bool, topics.SIM_ESTOP, self._on_estop, 10, event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Bool, topics.SIM_CUFF, self._on_cuff, 10, event_callbacks=topics.QUIET_SUB)
+        self.create_subscription(Bool, topics.SIM_ERROR, self._on_error, 10, event_callbacks=topics.QUIET_SUB)
         self.wall0 = time.monotonic()
         self.steps = 0
         self.state_publishes = 0
@@ -134,7 +150,8 @@ class SimNode(Node):
             self._publish_state()
             self.create_timer(0.2, self._republish)  # until the controller answers the first state
         else:
-            self.create_timer(1.0 / float(self.values["joint_state_rate_hz"]), self._on_realtime_tick)
+            self._state_rate_hz = float(self.values["joint_state_rate_hz"])
+            self._tick = self.create_timer(1.0 / self._state_rate_hz, self._on_realtime_tick)
         self.get_logger().info(
             f"simulating Baxter's right arm ({self.values['timing_mode']}, physics {scen['physics_dt_s'] * 1e3:g} ms, "
             f"gravity compensation {'on' if scen['gravity_compensation'] else 'off'}, "
@@ -181,6 +198,8 @@ class SimNode(Node):
         self.sim.suppress_gravity_compensation()
 
     def _on_timeout(self, msg: Float64) -> None:
+        if msg.data == self.sim.command_timeout_s:
+            return  # the controller re-sends its settings (a bridge may drop one): logged once
         try:
             self.sim.set_command_timeout(msg.data)
         except ConfigError as exc:
@@ -200,9 +219,60 @@ class SimNode(Node):
 
     def _on_enable(self, msg: Bool) -> None:
         if bool(msg.data) != self.sim.enabled:
-            self.sim.set_enabled(bool(msg.data))
+            refused = self.sim.set_enabled(bool(msg.data))
+            if refused is not None:
+                self._reject(topics.ENABLE, refused)
+                return
             self.get_logger().info(f"robot {'enabled' if msg.data else 'disabled'}")
             self._publish_robot_state()
+
+    def _on_reset(self, _msg: Empty) -> None:
+        if not (self.sim.stopped or self.sim.error):
+            return  # nothing to reset (baxter_interface re-sends until the state is clear)
+        refused = self.sim.super_reset()
+        if refused is not None:
+            self._reject(topics.RESET, refused)
+            return
+        self.get_logger().info("robot reset: stop and error cleared (disabled)")
+        self._publish_robot_state()
+
+    def _on_stop(self, _msg: Empty) -> None:
+        if not self.sim.stopped:
+            self.sim.stop()
+            self.get_logger().warning("robot stopped (set_super_stop): disabled until reset")
+            self._publish_robot_state()
+
+    def _on_estop(self, msg: Bool) -> None:
+        if msg.data:
+            self.sim.press_estop()
+            self.get_logger().warning("e-stop pressed: robot stopped and disabled")
+        else:
+            self.sim.release_estop()
+            self.get_logger().info("e-stop released: the robot stays stopped until reset")
+        self._publish_robot_state()
+
+    def _on_cuff(self, msg: Bool) -> None:
+        self.sim.cuff_grasped = bool(msg.data)
+        self.get_logger().info(f"cuff {'grasped' if msg.data else 'released'}")
+
+    def _on_error(self, msg: Bool) -> None:
+        self.sim.set_error(bool(msg.data))
+        self.get_logger().warning(f"robot error {'set' if msg.data else 'cleared (still needs a reset)'}")
+        self._publish_robot_state()
+
+    def _on_state_rate(self, msg: UInt16) -> None:
+        """``/robot/joint_state_publish_rate`` [Hz]: the state rate of the real-time mode (1–1000 Hz)."""
+        rate = float(msg.data)
+        if self.lockstep or rate == self._state_rate_hz:
+            return
+        if not 1.0 <= rate <= 1000.0:
+            self._reject(topics.JOINT_STATE_RATE, f"rate: expected 1 to 1000 Hz, got {msg.data}")
+            return
+        self._tick.cancel()
+        self.destroy_timer(self._tick)
+        self._state_rate_hz = rate
+        self._tick = self.create_timer(1.0 / rate, self._on_realtime_tick)
+        self.get_logger().info(f"joint states at {rate:g} Hz (joint_state_publish_rate)")
 
     # ----- physics -----
     def _advance(self, n: int) -> None:
@@ -264,10 +334,11 @@ class SimNode(Node):
             self.state_pub.publish(self._last_msg)
 
     def _publish_robot_state(self) -> None:
-        """The enable state as the real robot's ``/robot/state`` (never stopped, no error, e-stop released)."""
+        """The robot's ``/robot/state``: enabled, stopped, error and the e-stop's button and source."""
+        sim = self.sim
         self.robot_state_pub.publish(AssemblyState(
-            ready=True, enabled=bool(self.sim.enabled), stopped=False, error=False,
-            estop_button=AssemblyState.ESTOP_BUTTON_UNPRESSED, estop_source=AssemblyState.ESTOP_SOURCE_NONE))
+            ready=True, enabled=bool(sim.enabled), stopped=bool(sim.stopped), error=bool(sim.error),
+            estop_button=int(sim.estop_button), estop_source=int(sim.estop_source)))
 
     def diagnostic_status(self) -> DiagnosticStatus:
         """The sim's status since the last call: rates over that window, counts since start."""
@@ -292,7 +363,10 @@ class SimNode(Node):
             "state rate [msg/s]": f"{(self.state_publishes - pubs0) / window:.1f}",
             "sim time [s]": f"{sim.time:.3f}",
             "enabled": str(bool(sim.enabled)).lower(),
-            "mode": "torque" if sim.mode == TORQUE else "position",
+            "mode": sim.mode,
+            "stopped": str(bool(sim.stopped)).lower(),
+            "e-stop button": {0: "unpressed", 1: "pressed", 3: "released"}.get(int(sim.estop_button), "unknown"),
+            "bridge_safe_cmd (torques executed as velocities)": str(bool(sim.settings.bridge_safe_cmd)).lower(),
             "gravity compensation": gc,
             "commands received": str(self.received),
             "commands accepted": str(self.received - rejected_cmd),
@@ -307,6 +381,8 @@ class SimNode(Node):
         if not self.lockstep and rate < MIN_RATE_SHARE * want:
             level = DiagnosticStatus.WARN
             message = f"physics behind real time: {rate:.0f} of {want:g} steps/s"
+        elif sim.stopped:
+            level, message = DiagnosticStatus.WARN, "stopped (set_super_stop or e-stop): reset, then enable"
         elif not sim.enabled:
             message = "disabled: commands are ignored"
         return DiagnosticStatus(level=level, name="baxter_sim: right arm", message=message,

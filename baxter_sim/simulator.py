@@ -60,10 +60,28 @@ from baxter_dac.errors import ConfigError
 from baxter_dac.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, TORQUE_LIMITS, joint_vector, per_joint
 from baxter_dac.params import COMMAND_TIMEOUT_RANGE_S
 from baxter_sim.backend import PhysicsBackend
-from baxter_sim.command import TORQUE_MODE, parse_command
+from baxter_sim.command import (
+    RAW_POSITION_MODE,
+    TORQUE_MODE,
+    VELOCITY_MODE,
+    parse_command,
+)
 
 TORQUE = "torque"
 POSITION = "position"
+VELOCITY = "velocity"
+ZERO_G = "zero-g"  # a hand on the cuff, not suppressed: the arm floats under its own gravity compensation
+
+#: Gains of the simulated robot's internal velocity loop (our choice; Rethink does not publish them): about
+#: 50/s of bandwidth on every joint at the start posture (gain / diagonal inertia), a 20 ms time constant.
+VELOCITY_KV = np.array([150.0, 150.0, 40.0, 40.0, 6.0, 6.0, 3.0])  # [N·m·s/rad]
+#: A velocity command beyond this factor times the joint's limit is a corrupt message: rejected, not clamped.
+IMPLAUSIBLE_VELOCITY_FACTOR = 10.0
+CUFF_SUPPRESS_WINDOW_S = 0.2  # [s] a suppress_cuff_interaction request holds this long (as the gravity one)
+
+# /robot/state's e-stop fields (baxter_core_msgs/AssemblyState constants).
+ESTOP_BUTTON_UNPRESSED, ESTOP_BUTTON_PRESSED, ESTOP_BUTTON_RELEASED = 0, 1, 3
+ESTOP_SOURCE_NONE, ESTOP_SOURCE_USER, ESTOP_SOURCE_UNKNOWN = 0, 1, 2
 
 SUPPRESS_WINDOW_S = 0.2  # [s] suppression holds while requests arrive faster than 5 Hz
 #: A torque command beyond this factor times the joint's limit is a corrupt message: rejected, not clamped.
@@ -91,6 +109,9 @@ class SimSettings:
         noise_q_std: [rad] std of the noise on measured q.
         noise_qd_std: [rad/s] std of the noise on measured q̇.
         seed: seed of the measurement noise.
+        bridge_safe_cmd: TORQUE_MODE and RAW_POSITION_MODE commands are executed as VELOCITY_MODE with the
+            same values, as baxter_bridge's default build (CMake option SAFE_CMD: ``mode = min(mode, 2)``,
+            baxter_common_ros2 ``baxter_bridge/src/factory_2to1.cpp``) forwards them to the robot.
 
     """
 
@@ -102,6 +123,7 @@ class SimSettings:
     noise_q_std: float = 0.0
     noise_qd_std: float = 0.0
     seed: int = 0
+    bridge_safe_cmd: bool = False
 
     def __post_init__(self) -> None:
         """Validate shapes and signs."""
@@ -143,6 +165,14 @@ class ArmSimulator:
         self._neg_c1 = np.zeros(N_JOINTS)
         self.settings = settings or SimSettings()
         self.enabled = True
+        # The robot's state as /robot/state reports it (baxter_interface robot_enable.py; baxter_simulator
+        # baxter_emulator.cpp): stopped by set_super_stop or the e-stop, cleared by set_super_reset.
+        self.stopped = False
+        self.error = False
+        self.estop_button = ESTOP_BUTTON_UNPRESSED
+        self.estop_source = ESTOP_SOURCE_NONE
+        self.cuff_grasped = False  # a hand on the cuff (a test sets it)
+        self.last_cuff_suppress_t = -np.inf  # [s] sim time of the last suppress_cuff_interaction
         self.command_timeout_s = 0.2  # [s] torque mode is left after this long without a command
         self.set_speed_ratio(DEFAULT_SPEED_RATIO)  # position mode: setpoint speed ≤ this × QD_LIMITS
         self.events: list[str] = []
@@ -166,6 +196,7 @@ class ArmSimulator:
         self.rng = np.random.default_rng(self.settings.seed)
         self.mode = POSITION
         self.q_des = q0.copy()  # [rad] position-mode target
+        self.qd_des = np.zeros(N_JOINTS)  # [rad/s] velocity-mode target (within the velocity limits)
         self.q_servo = q0.copy()  # [rad] the servo's setpoint, moving to q_des at the speed ratio's bound
         self.tau_cmd = np.zeros(N_JOINTS)  # [N·m] clamped torque command (held)
         self.gravity_compensation = self.settings.gravity_compensation
@@ -178,13 +209,23 @@ class ArmSimulator:
 
     # ----- the robot's interface -----
     def apply_command(self, mode: int, names: Sequence[str], values: Sequence[float]) -> str | None:
-        """Check and apply a JointCommand's fields; return None, or the reason it was rejected."""
+        """Check and apply a JointCommand's fields; return None, or the reason it was rejected.
+
+        The four modes are executed as the robot does: POSITION_MODE moves the servo's setpoint at the
+        speed ratio's bound, RAW_POSITION_MODE sets it at once, VELOCITY_MODE runs the robot's velocity
+        loop (targets clamped to the velocity limits), TORQUE_MODE adds the robot's gravity compensation.
+        With ``bridge_safe_cmd`` TORQUE and RAW_POSITION arrive as VELOCITY with the same numbers.
+        """
         parsed = parse_command(mode, names, values)
         if isinstance(parsed, str):
             return parsed
         if not self.enabled:
-            return "disabled: the robot ignores commands until enabled (on /robot/set_super_enable)"
-        if parsed.mode == TORQUE_MODE:
+            why = "stopped" if self.stopped else "in error" if self.error else "disabled"
+            return f"{why}: the robot ignores commands until enabled (on /robot/set_super_enable)"
+        mode = parsed.mode
+        if self.settings.bridge_safe_cmd:
+            mode = min(mode, VELOCITY_MODE)
+        if mode == TORQUE_MODE:
             bound = IMPLAUSIBLE_TORQUE_FACTOR * self.settings.torque_limits
             over = np.flatnonzero(np.abs(parsed.values) > bound)
             if over.size:
@@ -192,19 +233,71 @@ class ArmSimulator:
                 return (f"command: torque {parsed.values[j]:.4g} N·m for joint {j + 1} is implausible "
                         f"(more than {IMPLAUSIBLE_TORQUE_FACTOR:g}× its limit {self.settings.torque_limits[j]:g})")
             self.command_torque(parsed.values)
+        elif mode == VELOCITY_MODE:
+            bound = IMPLAUSIBLE_VELOCITY_FACTOR * QD_LIMITS
+            over = np.flatnonzero(np.abs(parsed.values) > bound)
+            if over.size:
+                j = int(over[0])
+                return (f"command: velocity {parsed.values[j]:.4g} rad/s for joint {j + 1} is implausible "
+                        f"(more than {IMPLAUSIBLE_VELOCITY_FACTOR:g}× its limit {QD_LIMITS[j]:g} rad/s)")
+            self.command_velocity(parsed.values)
         else:
-            self.command_position(parsed.values)
+            self.command_position(parsed.values, raw=mode == RAW_POSITION_MODE)
         return None
+
+    # ----- the robot's state (/robot/state) -----
+    def stop(self) -> None:
+        """``/robot/set_super_stop``: disabled and stopped until a reset (the emulator's estop_source UNKNOWN)."""
+        self.set_enabled(False)
+        self.stopped = True
+        self.estop_source = ESTOP_SOURCE_UNKNOWN
+
+    def press_estop(self) -> None:
+        """The e-stop button pressed: disabled and stopped; a reset is refused while it stays pressed."""
+        self.set_enabled(False)
+        self.stopped = True
+        self.estop_button, self.estop_source = ESTOP_BUTTON_PRESSED, ESTOP_SOURCE_USER
+
+    def release_estop(self) -> None:
+        """The e-stop button released: still stopped until a reset (as the real robot)."""
+        if self.estop_button == ESTOP_BUTTON_PRESSED:
+            self.estop_button = ESTOP_BUTTON_RELEASED
+
+    def set_error(self, error: bool) -> None:
+        """A fault of the robot (a test sets it): disabled while in error; a reset clears it."""
+        if error:
+            self.set_enabled(False)
+        self.error = bool(error)
+
+    def super_reset(self) -> str | None:
+        """``/robot/set_super_reset``: clear stop and error (left disabled); the reason when refused."""
+        if self.estop_button == ESTOP_BUTTON_PRESSED:
+            return "reset refused: the e-stop is pressed (release it, then reset)"
+        self.stopped = self.error = False
+        self.estop_button, self.estop_source = ESTOP_BUTTON_UNPRESSED, ESTOP_SOURCE_NONE
+        return None
+
+    def suppress_cuff_interaction(self) -> None:
+        """A ``suppress_cuff_interaction`` request: a hand on the cuff leaves the commands in force 0.2 s."""
+        self.last_cuff_suppress_t = self.time
 
     def suppress_gravity_compensation(self) -> None:
         """A suppression request: no gravity compensation for the next :data:`SUPPRESS_WINDOW_S`."""
         self.last_suppress_t = self.time
 
-    def set_enabled(self, enabled: bool) -> None:
-        """Enable or disable the robot; disabling holds the current position."""
+    def set_enabled(self, enabled: bool) -> str | None:
+        """Enable or disable the robot; disabling holds the current position. The reason when refused.
+
+        A stopped robot or one in error is not enabled (baxter_emulator.cpp: ``enabled = data && !stopped``;
+        baxter_interface's ``RobotEnable.enable`` resets first).
+        """
+        if enabled and (self.stopped or self.error):
+            return (f"enable refused: the robot is {'stopped' if self.stopped else 'in error'} "
+                    "(reset it first: /robot/set_super_reset)")
         if self.enabled and not enabled:
             self.hold_position()
         self.enabled = bool(enabled)
+        return None
 
     def set_command_timeout(self, timeout_s: float) -> None:
         """Set the command timeout [s] (within ``COMMAND_TIMEOUT_RANGE_S``), as ``joint_command_timeout`` does.
@@ -227,20 +320,39 @@ class ArmSimulator:
         """[s] simulated time."""
         return self.backend.time
 
+    def command_velocity(self, qd_des: np.ndarray) -> None:
+        """Enter velocity mode towards ``qd_des`` [rad/s] (7,), clamped to the velocity limits, held."""
+        qd_des = joint_vector(qd_des, "qd_des")
+        self.qd_des = np.clip(qd_des, -QD_LIMITS, QD_LIMITS)
+        self.mode = VELOCITY
+        self.last_command_t = self.time
+
     def command_torque(self, tau: np.ndarray) -> np.ndarray:
-        """Enter torque mode with ``tau`` [N·m] (7,), held until the next command; returns it clamped."""
+        """Enter torque mode with ``tau`` [N·m] (7,), held until the next command; returns it clamped.
+
+        With ``bridge_safe_cmd`` (the bridge's conversion) the values become a velocity command instead.
+        """
         tau = joint_vector(tau, "tau")
+        if self.settings.bridge_safe_cmd:
+            self.command_velocity(tau)
+            return self.qd_des
         lim = self.settings.torque_limits
         self.tau_cmd = np.clip(tau, -lim, lim)
         self.mode = TORQUE
         self.last_command_t = self.time
         return self.tau_cmd
 
-    def command_position(self, q_des: np.ndarray) -> None:
-        """Enter position mode moving to ``q_des`` [rad] (7,) at the speed ratio's bound, then holding it."""
+    def command_position(self, q_des: np.ndarray, raw: bool = False) -> None:
+        """Enter position mode moving to ``q_des`` [rad] (7,) at the speed ratio's bound, then holding it.
+
+        ``raw`` (RAW_POSITION_MODE): the servo's setpoint is ``q_des`` at once, no speed bound (baxter_interface
+        ``set_joint_positions(raw=True)`` bypasses the robot's smoothing and collision avoidance).
+        """
         q_des = joint_vector(q_des, "q_des")
         if self.mode != POSITION:
             self.q_servo = self.backend.state()[0].copy()  # from where the arm is, not an old setpoint
+        if raw:
+            self.q_servo = q_des.copy()
         self.q_des = q_des
         self.mode = POSITION
         self.last_command_t = self.time
@@ -265,24 +377,30 @@ class ArmSimulator:
             self.set_payload(self._payload_change[1])
             self._payload_change = None
         t = self.backend.time
-        if self.mode == TORQUE and t - self.last_command_t > self.command_timeout_s:
+        if self.mode in (TORQUE, VELOCITY) and t - self.last_command_t > self.command_timeout_s:
+            left = self.mode
             self.hold_position()
             self.timeouts += 1
-            self.events.append(f"no joint command for {self.command_timeout_s:g} s: leaving torque mode, "
+            self.events.append(f"no joint command for {self.command_timeout_s:g} s: leaving {left} mode, "
                                "holding position")
         q, qd = self._views()  # read-only views of the engine's state (nothing below keeps them)
         s = self.settings
         if s is not self._friction_for:  # settings can be replaced at run time (the sim node's live parameters)
             self._friction_for, self._neg_c1 = s, -s.friction_c1
         self.gravity_compensation = s.gravity_compensation and (t - self.last_suppress_t > SUPPRESS_WINDOW_S)
-        if self.mode == TORQUE:
+        zero_g = self.cuff_grasped and t - self.last_cuff_suppress_t > CUFF_SUPPRESS_WINDOW_S
+        if zero_g:
+            tau = np.zeros(N_JOINTS)  # the cuff's zero-g mode: gravity compensation only (added below)
+        elif self.mode == TORQUE:
             tau = self.tau_cmd.copy()
+        elif self.mode == VELOCITY:
+            tau = VELOCITY_KV * (self.qd_des - qd)
         else:
             d = self.q_des - self.q_servo  # [rad] (7,) the setpoint's way to the target
             np.clip(d, -self._servo_reach, self._servo_reach, out=d)
             self.q_servo += d
             tau = POSITION_KP * (self.q_servo - q) - POSITION_KD * qd
-        if self.gravity_compensation or self.mode == POSITION:
+        if self.gravity_compensation or self.mode != TORQUE or zero_g:
             tau = tau + self.gravity(q)
         lim = s.motor_limits
         if (np.abs(tau) > lim).any():  # the actuator limit acts on the motor's total torque

@@ -17,13 +17,20 @@ def test_valid_command_reordered_by_name() -> None:
     assert isinstance(parse_command(POSITION_MODE, JOINT_NAMES, [0.0] * 7), Command)
 
 
+def test_every_mode_of_the_robot_is_accepted() -> None:
+    """POSITION, VELOCITY, TORQUE and RAW_POSITION (1–4), as the robot executes them all."""
+    for mode in (1, 2, 3, 4):
+        out = parse_command(mode, JOINT_NAMES, [0.0] * 7)
+        assert isinstance(out, Command) and out.mode == mode
+
+
 def test_invalid_commands_give_a_reason() -> None:
-    """Unsupported modes, name/length problems and NaN/Inf are refused with the reason named."""
+    """Unknown modes, name/length problems, NaN/Inf and positions beyond the limits are refused, the reason named."""
     names = list(JOINT_NAMES)
     cases = [
-        ((2, names, [0.0] * 7), "VELOCITY_MODE"),
-        ((4, names, [0.0] * 7), "RAW_POSITION_MODE"),
         ((0, names, [0.0] * 7), "unknown mode 0"),
+        ((5, names, [0.0] * 7), "unknown mode 5"),
+        ((4, names, [1e300] + [0.0] * 6), "outside its limits"),
         ((TORQUE_MODE, names, [0.0] * 6), "6 values for 7 names"),
         ((TORQUE_MODE, names[:6], [0.0] * 6), "expected 7 joint names, got 6"),
         ((TORQUE_MODE, names[:6] + ["left_w2"], [0.0] * 7), "unknown joints"),

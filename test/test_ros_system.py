@@ -89,7 +89,7 @@ def sim(tmp_path):  # noqa: ANN001, ANN201
 
 
 def test_sim_rejects_bad_commands_and_keeps_running(sim, ros) -> None:  # noqa: ANN001
-    """Wrong names, wrong lengths, NaN and unsupported modes are rejected with a named reason, never applied."""
+    """Wrong names, wrong lengths, NaN, implausible velocities and unknown modes are rejected, reason named, never applied."""
     node, ex = ros
     probe = StateProbe(node)
     pub = node.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.STREAM_QOS)
@@ -101,7 +101,7 @@ def test_sim_rejects_bad_commands_and_keeps_running(sim, ros) -> None:  # noqa: 
         (_cmd(JointCommand.TORQUE_MODE, names[:6], [5.0] * 6), "expected 7 joint names, got 6"),
         (_cmd(JointCommand.TORQUE_MODE, names, [5.0] * 6), "6 values for 7 names"),
         (_cmd(JointCommand.TORQUE_MODE, names, [5.0, float("nan"), 5, 5, 5, 5, 5]), "non-finite"),
-        (_cmd(JointCommand.VELOCITY_MODE, names, [1.0] * 7), "VELOCITY_MODE is not supported"),
+        (_cmd(JointCommand.VELOCITY_MODE, names, [100.0] * 7), "implausible"),
         (_cmd(7, names, [1.0] * 7), "unknown mode 7"),
     ]
     for msg, reason in bad:

@@ -120,7 +120,7 @@ def test_diagnostics_report_rates_counts_and_state(tmp_path, ros) -> None:  # no
         for _ in range(4):
             cmd.publish(JointCommand(mode=JointCommand.TORQUE_MODE, names=names, command=[float("nan")] * 7))
         for _ in range(3):
-            cmd.publish(JointCommand(mode=JointCommand.VELOCITY_MODE, names=names, command=[0.0] * 7))
+            cmd.publish(JointCommand(mode=5, names=names, command=[0.0] * 7))
         for _ in range(5):
             cmd.publish(JointCommand(mode=JointCommand.TORQUE_MODE, names=names, command=[0.0] * 7))
             spin_for(ex, 0.01)

@@ -225,3 +225,95 @@ def test_speed_ratio_is_checked() -> None:
         with pytest.raises(ConfigError):
             sim.set_speed_ratio(bad)
     assert sim.speed_ratio == 0.3
+
+
+def test_velocity_mode_tracks_the_command_within_the_limits_and_times_out() -> None:
+    """VELOCITY_MODE: E1 reaches 0.3 rad/s; a 10 rad/s target is clamped to the limit; no command for the timeout: hold."""
+    from baxter_dac.joints import QD_LIMITS
+    from baxter_sim.command import VELOCITY_MODE
+    from baxter_sim.simulator import VELOCITY
+
+    sim = _sim()
+    sim.reset(np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]))
+    cmd = np.zeros(7)
+    cmd[3] = 0.3
+    for _ in range(30):
+        assert sim.apply_command(VELOCITY_MODE, NAMES, cmd) is None
+        sim.advance(0.01)
+    assert sim.mode == VELOCITY and abs(sim.true_state()[1][3] - 0.3) < 0.03
+    assert sim.apply_command(VELOCITY_MODE, NAMES, [10.0] + [0.0] * 6) is None
+    assert sim.qd_des[0] == QD_LIMITS[0]
+    assert "implausible" in sim.apply_command(VELOCITY_MODE, NAMES, [10.0 * QD_LIMITS[0] * 1.01] + [0.0] * 6)
+    sim.advance(sim.command_timeout_s + 0.01)
+    assert sim.mode == POSITION and "leaving velocity mode" in sim.events[-1]
+
+
+def test_raw_position_mode_sets_the_setpoint_at_once() -> None:
+    """RAW_POSITION_MODE: the servo's setpoint is the target at once; POSITION_MODE moves it at the speed ratio."""
+    from baxter_sim.command import RAW_POSITION_MODE
+
+    target = np.full(7, 0.2)
+    raw, smooth = _sim(), _sim()
+    assert raw.apply_command(RAW_POSITION_MODE, NAMES, target) is None
+    assert smooth.apply_command(POSITION_MODE, NAMES, target) is None
+    raw.physics_step()
+    smooth.physics_step()
+    np.testing.assert_allclose(raw.q_servo, target)
+    assert np.all(np.abs(smooth.q_servo) < 0.01)
+
+
+def test_bridge_safe_cmd_executes_torques_as_velocities() -> None:
+    """bridge_safe_cmd: 0.3 'N·m' on E1 drives it at 0.3 rad/s, as baxter_bridge's SAFE_CMD build forwards it."""
+    from baxter_sim.simulator import VELOCITY
+
+    sim = _sim(bridge_safe_cmd=True)
+    sim.reset(np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]))
+    cmd = np.zeros(7)
+    cmd[3] = 0.3
+    for _ in range(30):
+        assert sim.apply_command(TORQUE_MODE, NAMES, cmd) is None
+        sim.advance(0.01)
+    assert sim.mode == VELOCITY and abs(sim.true_state()[1][3] - 0.3) < 0.03
+
+
+def test_stop_estop_reset_and_enable_follow_the_robot() -> None:
+    """Stop: disabled, enable refused until reset; e-stop: reset refused while pressed, allowed once released."""
+    from baxter_sim.simulator import ESTOP_BUTTON_PRESSED, ESTOP_BUTTON_RELEASED, ESTOP_BUTTON_UNPRESSED
+
+    sim = _sim()
+    sim.stop()
+    assert not sim.enabled and sim.stopped
+    assert "reset it first" in sim.set_enabled(True) and not sim.enabled
+    assert sim.super_reset() is None and not sim.stopped and not sim.enabled
+    assert sim.set_enabled(True) is None and sim.enabled
+    sim.press_estop()
+    assert not sim.enabled and sim.stopped and sim.estop_button == ESTOP_BUTTON_PRESSED
+    assert "e-stop is pressed" in sim.super_reset() and sim.stopped
+    assert "stopped" in sim.apply_command(TORQUE_MODE, NAMES, [0.0] * 7)
+    sim.release_estop()
+    assert sim.estop_button == ESTOP_BUTTON_RELEASED and sim.stopped
+    assert sim.super_reset() is None and sim.estop_button == ESTOP_BUTTON_UNPRESSED
+    assert sim.set_enabled(True) is None and sim.enabled
+    sim.set_error(True)
+    assert not sim.enabled and "in error" in sim.set_enabled(True)
+    assert sim.super_reset() is None and sim.set_enabled(True) is None
+
+
+def test_a_hand_on_the_cuff_is_zero_g_unless_suppressed() -> None:
+    """Cuff grasped: a torque command has no effect (zero-g); with suppress_cuff_interaction within 0.2 s it acts."""
+    from baxter_sim.simulator import CUFF_SUPPRESS_WINDOW_S
+
+    tau = np.zeros(7)
+    tau[6] = 0.3
+    moved = {}
+    for suppress in (False, True):
+        sim = _sim()
+        sim.cuff_grasped = True
+        q0 = sim.true_state()[0].copy()
+        for _ in range(20):
+            if suppress:
+                sim.suppress_cuff_interaction()
+            sim.command_torque(tau)
+            sim.advance(CUFF_SUPPRESS_WINDOW_S / 4)
+        moved[suppress] = abs(sim.true_state()[0][6] - q0[6])
+    assert moved[True] > 0.5 and moved[False] < 0.05, moved

@@ -34,7 +34,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as Clock_msg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray, MultiArrayDimension, String
+from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray, MultiArrayDimension, String, UInt16
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -46,6 +46,7 @@ from baxter_dac.input_health import ClockMonitor, StarvationMonitor
 from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.loop import POSITION, TORQUE, LoopConfig, Mode, Output, TrackingLoop
 from baxter_dac.ratelog import RejectLog
+from baxter_dac.robot_policy import Action, RobotPolicy, RobotState, default_state_rate, hold_cause
 from baxter_dac.ros import topics
 from baxter_dac.ros.clock_guard import guard_time_source
 from baxter_dac.ros.convert import arm_state, s_to_stamp, stamp_to_s, trajectory_from_msg, trajectory_point_count
@@ -54,7 +55,6 @@ from baxter_dac.ros.params import declare, layer_gains_file, on_set
 from baxter_dac.scenario import Scenario
 
 SIGNALS = ("f", "k1", "k2", "z1", "z2")
-ENABLE_TIMEOUT_S = 5.0  # [s] how long the enable request is repeated
 #: trigger on_state: a state may lead the separately delivered /clock by this many periods (a replay's
 #: /clock can trail its states; lockstep's by one period); a state further ahead is rejected.
 ON_STATE_CLOCK_LAG_PERIODS = 50
@@ -151,6 +151,7 @@ class ControllerNode(Node):
         self._state_period = 1.0 / float(self.values["state_publish_rate_hz"])  # [s]
         self._last_state_pub = self._last_feedback = -np.inf  # [s] steady clock
         self._diag = {"steps": 0, "t": time.monotonic(), "peak_tau": np.zeros(7)}
+        self._started_mono = time.monotonic()
         self.create_timer(1.0, self._publish_diagnostics_array, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.fjt = None
         try:
@@ -170,10 +171,8 @@ class ControllerNode(Node):
                                                    event_callbacks=topics.QUIET_PUB)
         except ImportError as exc:  # control_msgs not installed: the topic interface still works
             self.get_logger().warning(f"no follow_joint_trajectory action server: {exc}")
-        self._bringup_pubs = []
-        self._enable_pub = None
-        self._robot_enabled: bool | None = None  # from /robot/state (None: no state seen)
-        self._enable_deadline: float | None = None  # [s] steady time; set when the robot first listens
+        self._robot_state: RobotState | None = None  # from /robot/state (None: none seen)
+        self._robot_state_mono = -np.inf  # [s] steady time of the last /robot/state
         try:
             from baxter_core_msgs.msg import AssemblyState
 
@@ -181,15 +180,22 @@ class ControllerNode(Node):
                                      event_callbacks=topics.QUIET_SUB)
         except ImportError:  # an older baxter_core_msgs without AssemblyState
             pass
-        if self.values["robot.enable_on_start"]:
-            self._enable_pub = self.create_publisher(Bool, topics.ENABLE, 10)
-        if float(self.values["robot.command_timeout_s"]) > 0:
-            self._bringup_pubs.append((self.create_publisher(Float64, topics.COMMAND_TIMEOUT, 10),
-                                       Float64(data=float(self.values["robot.command_timeout_s"])),
-                                       f"joint_command_timeout {self.values['robot.command_timeout_s']:g} s"))
-        if self._bringup_pubs or self._enable_pub is not None:
-            self._bringup_timer = self.create_timer(0.1, self._bringup,
-                                                    clock=Clock(clock_type=ClockType.STEADY_TIME))
+        rate = int(self.values["robot.joint_state_publish_rate_hz"])
+        self.robot = RobotPolicy(bool(self.values["robot.enable_on_start"]),
+                                 float(self.values["robot.command_timeout_s"]),
+                                 default_state_rate(1.0 / self.dt) if rate < 0 else rate,
+                                 bool(self.values["robot.restore_on_exit"]))
+        quiet = {"event_callbacks": topics.QUIET_PUB}
+        self._robot_pubs = {
+            Action.ENABLE: self.create_publisher(Bool, topics.ENABLE, 10, **quiet),
+            Action.RESET: self.create_publisher(Empty, topics.RESET, 10, **quiet),
+            Action.COMMAND_TIMEOUT: self.create_publisher(Float64, topics.COMMAND_TIMEOUT, 10, **quiet),
+            Action.STATE_RATE: self.create_publisher(UInt16, topics.JOINT_STATE_RATE, 10, **quiet),
+        }
+        self._robot_pubs[Action.DISABLE] = self._robot_pubs[Action.ENABLE]
+        self.cuff_pub = (self.create_publisher(Empty, topics.SUPPRESS_CUFF, 10, **quiet)
+                         if self.values["robot.suppress_cuff_interaction"] else None)
+        self.create_timer(0.1, self._bringup, clock=Clock(clock_type=ClockType.STEADY_TIME))
         if not self.on_state_mode:
             # Paced by the steady wall clock even with use_sim_time (a sim-time timer aliases against a /clock
             # that itself ticks at the control rate); the loop's times are the node's ROS clock.
@@ -211,47 +217,39 @@ class ControllerNode(Node):
 
     # ----- bring-up of the robot -----
     def _on_robot_state(self, msg: object) -> None:
-        """/robot/state: while the robot is disabled, stopped or in error, the loop holds (no torque at re-enable)."""
-        enabled = bool(msg.enabled) and not bool(msg.stopped) and not bool(msg.error)
-        if enabled != self._robot_enabled:
-            self._robot_enabled = enabled
-            why = None if enabled else (
-                "the robot reports "
-                + ", ".join(w for w, f in (("disabled", not msg.enabled), ("stopped", msg.stopped),
-                                           ("error", msg.error)) if f))
-            self.loop.set_inhibit(why, self._now())
+        """/robot/state: while the robot is disabled, stopped, in error or e-stopped, the loop holds with the cause."""
+        state = RobotState(bool(msg.enabled), bool(msg.stopped), bool(msg.error), int(msg.estop_button),
+                           int(msg.estop_source))
+        self._robot_state_mono = time.monotonic()
+        self.robot.on_state(state)
+        if state != self._robot_state:
+            self._robot_state = state
+            self.loop.set_inhibit(hold_cause(state), self._now(), "robot")
             self._drain_events()
 
     def _bringup(self) -> None:
-        """Send the start-up requests once the robot (or the sim) listens; then stop.
+        """Every 0.1 s: the requests the robot policy says are due (enable, reset, timeout, state rate)."""
+        pubs = self._robot_pubs
+        key = Action.ENABLE if self.robot.enable_on_start else Action.COMMAND_TIMEOUT
+        listening = pubs[key].get_subscription_count() > 0 or pubs[Action.STATE_RATE].get_subscription_count() > 0
+        for req in self.robot.due(time.monotonic(), listening):
+            self._request(req)
 
-        The enable request is re-sent every 0.1 s until ``/robot/state`` reports the robot enabled
-        (as baxter_interface's RobotEnable does), for at most ENABLE_TIMEOUT_S counted from when the robot
-        first listens (a controller started well before the robot or the sim still enables it).
-        """
-        if self._enable_pub is not None:
-            listening = self._enable_pub.get_subscription_count() > 0
-            if listening and self._enable_deadline is None:
-                self._enable_deadline = time.monotonic() + ENABLE_TIMEOUT_S
-            if self._robot_enabled:
-                self.get_logger().info("robot bring-up: the robot reports enabled")
-                self._enable_pub = None
-            elif self._enable_deadline is not None and time.monotonic() > self._enable_deadline:
-                self.get_logger().error(f"robot bring-up: not enabled after {ENABLE_TIMEOUT_S:g} s of requests on "
-                                        f"{topics.ENABLE} (is {topics.ROBOT_STATE} published? e-stop released?)")
-                self._enable_pub = None
-            elif listening:
-                self._enable_pub.publish(Bool(data=True))
-        left = []
-        for pub, msg, what in self._bringup_pubs:
-            if pub.get_subscription_count() > 0:
-                pub.publish(msg)
-                self.get_logger().info(f"robot bring-up: sent {what}")
+    def _request(self, req: object) -> None:
+        """Send one robot request and log its line."""
+        if req.action in (Action.ENABLE, Action.DISABLE):
+            self._robot_pubs[req.action].publish(Bool(data=req.action == Action.ENABLE))
+        elif req.action == Action.RESET:
+            self._robot_pubs[Action.RESET].publish(Empty())
+        elif req.action == Action.COMMAND_TIMEOUT:
+            self._robot_pubs[Action.COMMAND_TIMEOUT].publish(Float64(data=float(req.value)))
+        elif req.action == Action.STATE_RATE:
+            self._robot_pubs[Action.STATE_RATE].publish(UInt16(data=int(req.value)))
+        if req.text:
+            if req.error:
+                self.get_logger().error(req.text)
             else:
-                left.append((pub, msg, what))
-        self._bringup_pubs = left
-        if not left and self._enable_pub is None:
-            self._bringup_timer.cancel()
+                self.get_logger().info(req.text)
 
     # ----- parameters -----
     def _apply_changes(self, changes: dict[str, object]) -> None:
@@ -613,9 +611,32 @@ class ControllerNode(Node):
                 self.get_logger().info(f"this controller is again the only publisher on {topics.JOINT_COMMAND}")
             self._commanders = commanders
         values.append((f"publishers of {topics.JOINT_COMMAND}", str(commanders)))
+        readers = self.cmd_pub.get_subscription_count()
+        values.append((f"subscribers of {topics.JOINT_COMMAND}", str(readers)))
+        st, age = self._robot_state, time.monotonic() - self._robot_state_mono
+        robot = ("not received" if st is None else "e-stop pressed" if st.estop_button == 1 else "stopped"
+                 if st.stopped else "error" if st.error else "enabled" if st.enabled else "disabled")
+        stale = f", last {age:.1f} s ago" if st is not None and age > 2.0 else ""
+        values.append((f"robot ({topics.ROBOT_STATE})", robot + stale))
+        values.append(("torque execution", self.loop.execution.last.execution.value
+                       if self.loop.execution is not None else "not checked"))
+        problems = []
+        if readers == 0:
+            problems.append(f"nobody subscribes to {topics.JOINT_COMMAND} (robot, bridge or sim not running?)")
+        if st is None or age > 2.0:
+            problems.append(f"no {topics.ROBOT_STATE} for {age:.0f} s" if st is not None
+                            else f"no {topics.ROBOT_STATE} received")
+        elif not st.ready_for_torque:
+            problems.append(f"the robot is {robot}")
+        if problems and time.monotonic() - self._started_mono > 2.0:
+            level = max(level, DiagnosticStatus.ERROR if readers == 0 or st is None or age > 2.0
+                        else DiagnosticStatus.WARN)
         values += [(f"rejected {src}: {why}", str(n)) for (src, why), n in sorted(self.rejects.counts.items())]
+        message = f"{mode.value}: {self.loop.reason}"
+        if problems and time.monotonic() - self._started_mono > 2.0:
+            message += "; " + "; ".join(problems)
         status = DiagnosticStatus(level=level, name=f"{self.get_name()}: tracking loop",
-                                  message=f"{mode.value}: {self.loop.reason}", hardware_id="baxter_right_arm",
+                                  message=message, hardware_id="baxter_right_arm",
                                   values=[KeyValue(key=k, value=v) for k, v in values])
         arr = DiagnosticArray(status=[status])
         arr.header.stamp = self.get_clock().now().to_msg()
@@ -650,12 +671,17 @@ class ControllerNode(Node):
     def _send(self, out: Output, step_us: float = 0.0) -> None:
         if out.mode is None:
             return
+        st = self._robot_state
+        if st is not None and not st.ready_for_torque and not self.on_state_mode:
+            return  # a disabled, stopped or e-stopped robot takes no command (lockstep's sim is paced by them)
         cmd = self._cmd
         self._cmd_v[:] = out.command
         if out.mode == TORQUE:
             cmd.mode = JointCommand.TORQUE_MODE
             if self.values["suppress_gravity_compensation"]:
                 self.suppress_pub.publish(Empty())
+            if self.cuff_pub is not None:
+                self.cuff_pub.publish(Empty())
         else:
             cmd.mode = JointCommand.POSITION_MODE
         self.cmd_pub.publish(cmd)
@@ -702,6 +728,11 @@ class ControllerNode(Node):
             if not self.cmd_pub.wait_for_all_acked(Duration(seconds=EXIT_ACK_TIMEOUT_S)):
                 self.get_logger().warning(f"the POSITION_MODE hold was not acknowledged within "
                                           f"{EXIT_ACK_TIMEOUT_S:g} s by every reader of {topics.JOINT_COMMAND}")
+        for req in self.robot.on_exit():
+            self._request(req)
+            pub = self._robot_pubs[req.action]
+            if pub.get_subscription_count() > 0:
+                pub.wait_for_all_acked(Duration(seconds=EXIT_ACK_TIMEOUT_S))
 
 
 def main(args: list[str] | None = None) -> int:

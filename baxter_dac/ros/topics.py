@@ -15,6 +15,18 @@ ROBOT_DESCRIPTION = "/robot_description"  # std_msgs/String, transient local
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray
 COMMAND_TIMEOUT = "/robot/limb/right/joint_command_timeout"
 SPEED_RATIO = "/robot/limb/right/set_speed_ratio"  # std_msgs/Float64, 0–1: position-mode speed (Rethink SDK)
+RESET = "/robot/set_super_reset"  # std_msgs/Empty (baxter_interface robot_enable.py: RobotEnable.reset)
+STOP = "/robot/set_super_stop"  # std_msgs/Empty (RobotEnable.stop)
+SUPPRESS_CUFF = "/robot/limb/right/suppress_cuff_interaction"  # std_msgs/Empty (baxter_examples joint_torque_springs)
+JOINT_STATE_RATE = "/robot/joint_state_publish_rate"  # std_msgs/UInt16 [Hz] (baxter_examples joint_velocity_wobbler)
+#: The robot's default joint-state rate [Hz] (what baxter_examples restore on exit: "100Hz default joint state rate").
+ROBOT_DEFAULT_STATE_RATE_HZ = 100
+#: The robot's default command timeout [s] (baxter_interface limb.py: exit_control_mode(timeout=0.2)).
+ROBOT_DEFAULT_COMMAND_TIMEOUT_S = 0.2
+# Test hooks of the simulated robot only (the real robot has a physical button and cuff).
+SIM_ESTOP = "/sim/estop"  # std_msgs/Bool: true presses the e-stop, false releases it
+SIM_CUFF = "/sim/cuff"  # std_msgs/Bool: a hand on the cuff (zero-g unless suppressed)
+SIM_ERROR = "/sim/error"  # std_msgs/Bool: the robot reports an error
 # This package's own topics.
 TRAJECTORY = "/baxter_dac/trajectory"
 REFERENCE = "/baxter_dac/reference"
