@@ -106,6 +106,20 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check_robot(args: argparse.Namespace) -> int:
+    """Print the robot's preflight checklist; 0 when every row passed, 1 otherwise."""
+    # Localhost discovery unless the user chose otherwise (the bridge runs on this PC: docs/real_robot.md); the
+    # domain stays the user's (the robot's bridge is on it), so it is not made private as the demo's is.
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    from baxter_dac.ros.preflight_node import check_robot
+
+    print(f"check-robot: ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0 (unset)')}, discovery "
+          f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}", flush=True)
+    code, lines = check_robot(probe=args.probe, listen_s=float(args.listen))
+    print("\n".join(lines), flush=True)
+    return code
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     """Metrics, tables and figures from one or several recordings."""
     from baxter_dac.report import report
@@ -185,6 +199,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also publish the robot's command topics (joint_command, suppress_gravity_compensation, "
                         "joint_command_timeout): they move a connected robot open-loop")
     p.set_defaults(func=cmd_replay)
+    p = sub.add_parser("check-robot", help="preflight of the robot's interface: ✓/✗ checklist, exit 0 when all pass")
+    p.add_argument("--probe", action="store_true",
+                   help="also send a bounded torque on S0 (2 N·m, ≤ 0.25 s, gravity compensation on, then a "
+                        "position hold) to tell torque execution from the bridge's velocity conversion")
+    p.add_argument("--listen", type=float, default=3.0, help="seconds the interface is watched (default 3)")
+    p.set_defaults(func=cmd_check_robot)
     p = sub.add_parser("recover", help="rewrite a crashed (truncated) recording into a complete .mcap")
     p.add_argument("src", help="the damaged recording")
     p.add_argument("dst", help="the repaired file to write")

@@ -11,7 +11,8 @@ loop: q̇ ≈ L(clip(u, ±q̇_max)), L a first-order lag of time constant τ ∈
 finds, per joint, the lag L that best explains q̇ by the commands; it reports
 
 * ``VELOCITY_LIKE`` when the residual ‖q̇ − L(clip(u))‖² is below :data:`VELOCITY_FIT_RATIO` of
-  ‖L(clip(u))‖² on S0 and S1 (:data:`FIT_JOINTS`) where that signal is large enough to be seen (rms ≥ :data:`MIN_VELOCITY_RMS`);
+  ‖L(clip(u))‖² on S0 and S1 (:data:`FIT_JOINTS`) where that signal is large enough to be seen
+  (rms ≥ :data:`MIN_VELOCITY_RMS`);
 * ``VELOCITY_LIKE`` also when a joint runs away in the direction of its command: at least
   :data:`RUNAWAY_SPEED_SHARE` of its velocity limit, the command beyond that limit read as a velocity,
   the reference slower than :data:`RUNAWAY_REFERENCE_SHARE` of it, for :data:`RUNAWAY_S` (what a
@@ -43,7 +44,7 @@ MIN_WINDOW_S = 0.05  # [s] of torque periods judged at least
 EVAL_PERIOD_S = 0.05  # [s] between two judgements
 ACTIVATION_WINDOW_S = 0.4  # [s] after an activation in which it judges on its own
 LAG_TIME_CONSTANTS_S = (0.0, 0.005, 0.01, 0.02, 0.04, 0.08)  # [s] first-order lags of a velocity loop tried
-VELOCITY_FIT_RATIO = 0.3  # residual / signal below this: the arm follows the command as a velocity
+VELOCITY_FIT_RATIO = 0.2  # residual / signal below this: the arm follows the command as a velocity
 RUNAWAY_SPEED_SHARE = 0.8  # of the velocity limit, in the command's direction
 RUNAWAY_REFERENCE_SHARE = 0.5  # of the velocity limit: the reference is at most this fast
 RUNAWAY_S = 0.02  # [s] of consecutive periods
