@@ -12,6 +12,11 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>baxter_core_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
@@ -20,7 +25,9 @@
   <!-- rosdep keys checked in ros/rosdistro (rosdep/python.yaml, jazzy/distribution.yaml @ 8468e88):
        pinocchio and control_msgs are Jazzy ROS packages; MuJoCo, mcap_ros2 and rosbags are pip keys.
        mcap (pulled in by mcap-ros2-support) and example-robot-data have no rosdep key: pip in the
-       venv (see the README, "On a ROS 2 Jazzy install"). -->
+       venv (see the README, "On a ROS 2 Jazzy install"). The tuner's and the bench cluster's optuna, dask
+       (distributed) and tqdm are optional (baxter-dac tune, bench with a scheduler), pip in the venv as well.
+       test/test_package_xml.py checks every run-time import against this list. -->
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>control_msgs</exec_depend>
   <exec_depend>python3-mujoco-pip</exec_depend>
