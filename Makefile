@@ -4,7 +4,7 @@ BIN := $(VENV)/bin
 SCENARIO ?=
 OUT ?= runs/demo
 
-.PHONY: setup demo simulate test lint clean
+.PHONY: setup demo simulate test test-fast lint clean
 
 setup:
 	@bash scripts/setup.sh
@@ -18,6 +18,9 @@ simulate: setup
 test: setup
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
+
+test-fast: setup
+	$(BIN)/python -m pytest -m "not process"
 
 lint: setup
 	$(BIN)/ruff check .

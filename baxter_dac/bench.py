@@ -380,7 +380,7 @@ def write_reports(results: Sequence[dict], out_dir: str | Path) -> tuple[Path, P
         "## (c) Training set vs held-out set (max\\|e\\| after 1.5 s [°], worst joint)",
         "",
         "Tuned controllers: `baxter-dac tune` with the same training set and trial budget for each "
-        "(docs/readme_tune.md); `dac_tuned_x1.5` = the tuned DAC with every adaptation rate and δ, ρ ×1.5.",
+        "(docs/tuning.md); `dac_tuned_x1.5` = the tuned DAC with every adaptation rate and δ, ρ ×1.5.",
         "",
         train_heldout_table(results),
         "",

@@ -11,7 +11,7 @@ rest at the motion's rest times. The paper's own waypoints (its Ref. 41) are not
 these are ours.
 
 * ``pick_place_wide`` (the default): start → pick (reached at 3 s, at rest: the reversal) →
-  place at 6 s; every joint's reference moves 17–96° (see docs/readme_tune.md for the table),
+  place at 6 s; every joint's reference moves 17–96° (see docs/tuning.md for the table),
   as the paper's "large changes in the joint configuration".
 * ``pick_place_compact``: the previous default (a reach down and across, orientation kept:
   E0 2.7°, W0 1.5°).

@@ -27,7 +27,7 @@ model), but Rethink publishes no values for them (not the wiki, baxter_interface
 baxter_simulator nor the URDF), so they are not modelled here; Rethink's own simulator, which
 has no spring either, raised S1's effort limit from 50 to 100 N·m for that reason
 (RethinkRobotics/baxter_common PR #45, 2014). With ``motor_limits`` S1 = 50 the sim's motor
-carries the whole gravity torque alone and saturates on the paper's trajectory (docs/readme_sim.md).
+carries the whole gravity torque alone and saturates on the paper's trajectory (docs/simulator.md).
 :attr:`ArmSimulator.saturated_steps` counts physics steps in which the total was clamped.
 
 The robot's behaviours around the physics live here too (the ROS ``sim`` node only

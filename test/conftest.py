@@ -12,7 +12,27 @@ os.environ.setdefault("AMENT_PREFIX_PATH", sys.prefix)
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+import inspect  # noqa: E402
+
 import pytest  # noqa: E402
+
+#: Fixtures and names in a test's source that mean it talks DDS or starts a process (not in the fast tier).
+PROCESS_FIXTURES = {"ros", "sim", "system"}
+PROCESS_NAMES = ("NodeProcess", "subprocess", "run_demo", "Runner(", "rclpy.init", "check_robot(", "Popen",
+                 "multiprocessing", "build_msgs")
+
+
+def pytest_collection_modifyitems(config, items):  # noqa: ANN001, ANN201, ARG001
+    """Mark every test that uses DDS or a subprocess ``process`` (from its fixtures and its source)."""
+    for item in items:
+        fixtures = set(getattr(item, "fixturenames", ()))
+        try:
+            src = inspect.getsource(item.obj)
+        except (OSError, TypeError):
+            src = ""
+        module_marks = {m.name for m in item.iter_markers()}
+        if fixtures & PROCESS_FIXTURES or any(n in src for n in PROCESS_NAMES) or "ros" in module_marks:
+            item.add_marker(pytest.mark.process)
 
 
 @pytest.fixture

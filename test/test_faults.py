@@ -23,7 +23,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 def _run(tmp_path: Path, fault: dict) -> dict:
     # The fault goals were set on the compact pick-and-place (the default before issue 11). On the new wide
     # default the Table 2 DAC tracks at 2.2° and re-entries after a stall or a restart do not all settle
-    # (measured: |e| in the last 0.5 s 2.3–41°): reported to the lead, see docs/readme_tune.md.
+    # (measured: |e| in the last 0.5 s 2.3–41°): reported to the lead, see docs/tuning.md.
     # 3 s at the final point after the 6 s motion: a fault late in the motion (a restart whose new sim comes up
     # in 0.7–3.4 s, then up to two re-entries) still leaves time to settle before "the last 0.5 s" is judged.
     scen = Scenario.load(None, {"trajectory.motion": "pick_place_compact", "duration_s": 9.0})
