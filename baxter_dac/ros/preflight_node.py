@@ -29,7 +29,7 @@ from baxter_dac.preflight import (
 from baxter_dac.ros import topics
 
 LISTEN_S = 3.0  # [s] how long the interface is watched (states counted for the rate)
-DISCOVERY_S = 6.0  # [s] at most, waiting for a first /robot/state and joint state (discovery can take seconds)
+DISCOVERY_S = 5.0  # [s] at most, waiting for a first /robot/state and joint state (discovery can take seconds)
 
 
 def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, list[str]]:
@@ -79,7 +79,8 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
         while time.monotonic() - t0 < DISCOVERY_S and (obs.robot_state is None or obs.states == 0):
             ex.spin_once(timeout_sec=0.05)
         t1 = time.monotonic()
-        while time.monotonic() - t1 < listen_s:
+        heard = obs.robot_state is not None or obs.states > 0  # nothing at all: no rate to measure, report now
+        while heard and time.monotonic() - t1 < listen_s:
             ex.spin_once(timeout_sec=0.05)
         obs.command_subscribers = node.count_subscribers(topics.JOINT_COMMAND)
         obs.command_publishers = node.count_publishers(topics.JOINT_COMMAND)
