@@ -106,12 +106,19 @@ class RobotPolicy:
         self._enable_deadline: float | None = None
         self._enable_done = not self.enable_on_start
         self._last_resend = -float("inf")
+        self._sent_enable_blind = False  # an enable request went out before any /robot/state
         self._reported: set[str] = set()
 
     def on_state(self, state: RobotState) -> None:
-        """A ``/robot/state`` arrived."""
+        """A ``/robot/state`` arrived.
+
+        When an enable request went out before any state was seen, the robot is taken as not enabled before
+        (so it is disabled again on exit): the conservative side of not knowing.
+        """
         if self.was_enabled is None:
-            self.was_enabled = state.enabled
+            self.was_enabled = state.enabled and not self._sent_enable_blind
+            if state.enabled and self._sent_enable_blind:
+                self.enabled_by_us = True
         if self.state is not None and not self.state.enabled and state.enabled and not self._enable_done:
             self.enabled_by_us = not bool(self.was_enabled)
         self.state = state
@@ -149,6 +156,8 @@ class RobotPolicy:
                 out.append(Request(Action.RESET, None, self._once("reset", "robot bring-up: the robot is stopped: "
                                                                            "resetting it before enabling")))
             else:
+                if st is None:
+                    self._sent_enable_blind = True
                 out.append(Request(Action.ENABLE, None, self._once("enable", "robot bring-up: enabling the robot")))
         if now - self._last_resend >= RESEND_PERIOD_S:
             self._last_resend = now

@@ -185,8 +185,10 @@ def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, r
     sender = None
     try:
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 120.0], [Q_START, Q_START])))
-        sender = subprocess.Popen([sys.executable, "-c", SEND_HUGE_GOAL, "100000"], env=localhost_env(),
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        # niced: building 100 000 points takes this 2-core host's CPU for a second; what is judged is the
+        # controller's process, which must not decode the goal, not a CPU shared with the attacker
+        sender = subprocess.Popen(["nice", "-n", "10", sys.executable, "-c", SEND_HUGE_GOAL, "100000"],
+                                  env=localhost_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         deadline = time.monotonic() + 120.0
         while time.monotonic() < deadline and sender.poll() is None:
             state_pub.publish(_state(node.get_clock().now().to_msg()))

@@ -81,3 +81,11 @@ def test_a_robot_enabled_before_is_not_disabled_on_exit() -> None:
 def test_the_state_rate_is_raised_only_above_100_hz() -> None:
     """1 kHz: 1000; 100 Hz and below: 0 (left as the robot has it)."""
     assert default_state_rate(1000.0) == 1000 and default_state_rate(100.0) == 0 and default_state_rate(50.0) == 0
+
+
+def test_an_enable_sent_before_any_state_counts_as_ours() -> None:
+    """Enable requested before the first /robot/state, which then says enabled: disabled again on exit."""
+    pol = RobotPolicy(True, 0.0, 0, True)
+    assert _actions(pol.due(0.0, True)) == [Action.ENABLE]
+    pol.on_state(RobotState(True))
+    assert pol.enabled_by_us and Action.DISABLE in _actions(pol.on_exit())

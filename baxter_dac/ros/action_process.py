@@ -17,10 +17,12 @@ The process ends when the pipe closes (the controller stopped) or its parent die
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
 POLL_PERIOD_S = 0.005  # [s] how often the pipe is read here
+ACTION_NICE = 10  # this process yields the CPU to the control loop
 
 
 def serve(conn: object, action_name: str, node_name: str, namespace: str, limit: int, defaults: dict) -> None:
@@ -34,11 +36,16 @@ def serve(conn: object, action_name: str, node_name: str, namespace: str, limit:
     from rclpy.task import Future
 
     from baxter_dac.goal import Tolerances
-    from baxter_dac.ros.env import die_with_parent
+    from baxter_dac.ros.env import PARENT_PID_VAR, die_with_parent
     from baxter_dac.ros.goal_check import goal_refusal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the controller stops this process by closing the pipe
+    os.environ[PARENT_PID_VAR] = str(os.getppid())  # its parent is the controller (not the runner it inherited)
     die_with_parent()
+    try:
+        os.nice(ACTION_NICE)  # decoding a huge goal must not take the CPU from the control loop
+    except OSError:
+        pass
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(node_name, namespace=namespace)
     tol = Tolerances(**defaults)
