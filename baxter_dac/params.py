@@ -338,8 +338,8 @@ CONTROLLER_ROS_PARAMS = [
     ParamSpec("action.goal_time_s", "float", 0.0, "s",
               "default goal_time_tolerance: how long after the end a goal may take (0: no limit)", 0.0, 3600.0),
     ParamSpec("action.own_process", "bool", True, "",
-              "serve follow_joint_trajectory from a child process (rclpy decodes a goal of any size there, "
-              "never in the control loop's process)", read_only=True),
+              "serve follow_joint_trajectory and the parameter services from a child process (rclpy decodes a "
+              "goal or request of any size there, never in the control loop's process)", read_only=True),
 ]
 
 SIM_NODE_PARAMS = [

@@ -207,3 +207,61 @@ def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, r
     print(f"commands: {len(arrivals)}, longest gap {gaps.max() * 1e3:.1f} ms")
     assert len(arrivals) > 200 and gaps.max() < 0.1, (len(arrivals), gaps.max(), log)
     assert "no control step" not in log, log
+
+
+SEND_HUGE_PARAMS = r"""
+import rclpy
+from rcl_interfaces.msg import Parameter, ParameterValue
+from rcl_interfaces.srv import SetParameters
+rclpy.init()
+node = rclpy.create_node("huge_param_sender")
+client = node.create_client(SetParameters, "/baxter_dac_controller/set_parameters")
+assert client.wait_for_service(timeout_sec=30)
+req = SetParameters.Request(parameters=[Parameter(name=f"p{i}", value=ParameterValue(type=2, integer_value=i))
+                                        for i in range(20000)])
+print("sending", flush=True)
+fut = client.call_async(req)
+rclpy.spin_until_future_complete(node, fut, timeout_sec=60)
+r = fut.result().results
+print(f"answered {len(r)}: {r[0].reason}", flush=True)
+"""
+
+
+def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_path, ros) -> None:  # noqa: ANN001
+    """A SetParameters request of 20 000 entries is refused by the intake process; no command gap ≥ 0.1 s."""
+    import subprocess
+    import sys
+
+    from rcl_interfaces.srv import GetParameters
+
+    from baxter_dac.ros.env import localhost_env
+
+    node, ex = ros
+    arrivals: list[float] = []
+    ctrl, _commands, _sup, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=False)
+    node.create_subscription(JointCommand, topics.JOINT_COMMAND, lambda _m: arrivals.append(time.monotonic()),
+                             topics.STREAM_QOS)
+    sender = None
+    try:
+        traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 120.0], [Q_START, Q_START])))
+        sender = subprocess.Popen(["nice", "-n", "10", sys.executable, "-c", SEND_HUGE_PARAMS], env=localhost_env(),
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline and sender.poll() is None:
+            state_pub.publish(_state(node.get_clock().now().to_msg()))
+            spin_for(ex, 0.01)
+        out = sender.communicate(timeout=10)[0]
+        getp = node.create_client(GetParameters, "/baxter_dac_controller/get_parameters")
+        assert spin_until(ex, getp.service_is_ready, 10)
+        fut = getp.call_async(GetParameters.Request(names=["control_rate_hz"]))
+        assert spin_until(ex, fut.done, 10)  # a normal request still served afterwards
+        rate = fut.result().values[0].double_value
+    finally:
+        if sender is not None and sender.poll() is None:
+            sender.kill()
+        ctrl.stop()
+    assert "answered 20000: parameter request refused: 20000 entries" in out, out
+    assert rate == 100.0
+    gaps = np.diff(np.asarray(arrivals))
+    print(f"commands: {len(arrivals)}, longest gap {gaps.max() * 1e3:.1f} ms")
+    assert len(arrivals) > 100 and gaps.max() < 0.1, (len(arrivals), gaps.max(), ctrl.log())

@@ -31,6 +31,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.parameter_service import ParameterService
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as Clock_msg
 from sensor_msgs.msg import JointState
@@ -42,6 +43,7 @@ from baxter_dac import params as P
 from baxter_dac.assembly import make_controller
 from baxter_dac.errors import BaxterDacError, ConfigError, TrajectoryError
 from baxter_dac.gain_policy import GainPolicy
+from baxter_dac.goal import Tolerances
 from baxter_dac.input_health import ClockMonitor, StarvationMonitor
 from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.loop import POSITION, TORQUE, LoopConfig, Mode, Output, TrackingLoop
@@ -50,6 +52,7 @@ from baxter_dac.robot_policy import Action, RobotPolicy, RobotState, default_sta
 from baxter_dac.ros import topics
 from baxter_dac.ros.clock_guard import guard_time_source
 from baxter_dac.ros.convert import arm_state, s_to_stamp, stamp_to_s, trajectory_from_msg, trajectory_point_count
+from baxter_dac.ros.intake import Intake
 from baxter_dac.ros.main import run_node
 from baxter_dac.ros.params import declare, layer_gains_file, on_set
 from baxter_dac.scenario import Scenario
@@ -80,7 +83,7 @@ class ControllerNode(Node):
 
     def __init__(self) -> None:
         """Declare parameters, create the law, the loop core, topics and the timer."""
-        super().__init__("baxter_dac_controller")
+        super().__init__("baxter_dac_controller", start_parameter_services=False)  # see the intake below
         gains_file = layer_gains_file(self)  # a scenario file's gains_file, under it (as offline)
         self.values = declare(self, _SPECS)
         if gains_file:
@@ -154,23 +157,29 @@ class ControllerNode(Node):
         self._started_mono = time.monotonic()
         self.create_timer(1.0, self._publish_diagnostics_array, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.fjt = None
+        self.intake = None
         try:
             from control_msgs.msg import JointTrajectoryControllerState
 
-            from baxter_dac.goal import Tolerances
             from baxter_dac.ros.follow_joint_trajectory import FollowJointTrajectoryServer
-
-            defaults = Tolerances(path_position=np.asarray(self.values["action.path_tolerance"]),
-                                  goal_position=np.asarray(self.values["action.goal_tolerance"]),
-                                  goal_time_s=float(self.values["action.goal_time_s"]))
-            self.fjt = FollowJointTrajectoryServer(self, defaults, bool(self.values["action.own_process"]))
-            if self.values["action.own_process"]:
-                self.create_timer(0.01, self.fjt.poll_relay, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        except ImportError as exc:  # control_msgs not installed: the topic interface still works
+            self.get_logger().warning(f"no follow_joint_trajectory action server: {exc}")
+            FollowJointTrajectoryServer = None  # noqa: N806
+        defaults = Tolerances(path_position=np.asarray(self.values["action.path_tolerance"]),
+                              goal_position=np.asarray(self.values["action.goal_tolerance"]),
+                              goal_time_s=float(self.values["action.goal_time_s"]))
+        if self.values["action.own_process"]:
+            # goals and parameter requests are decoded in a process of their own (ros/intake_process.py)
+            action = {"limit": int(self.values["supervisor.max_trajectory_points"]), "defaults": defaults}
+            self.intake = Intake(self, action if FollowJointTrajectoryServer is not None else None)
+            self.create_timer(0.01, self.intake.poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            ParameterService(self)  # rclpy's, in this process
+        if FollowJointTrajectoryServer is not None:
+            self.fjt = FollowJointTrajectoryServer(self, defaults, self.intake)
             self._state_msg = JointTrajectoryControllerState
             self.state_pub = self.create_publisher(JointTrajectoryControllerState, "~/controller_state", 10,
                                                    event_callbacks=topics.QUIET_PUB)
-        except ImportError as exc:  # control_msgs not installed: the topic interface still works
-            self.get_logger().warning(f"no follow_joint_trajectory action server: {exc}")
         self._robot_state: RobotState | None = None  # from /robot/state (None: none seen)
         self._robot_state_mono = -np.inf  # [s] steady time of the last /robot/state
         try:
@@ -739,6 +748,8 @@ def main(args: list[str] | None = None) -> int:
     """Run the controller node until SIGINT/SIGTERM."""
     def goodbye(n: ControllerNode) -> None:
         n.leave_torque_mode()
+        if n.intake is not None:
+            n.intake.close()
         n._validator.shutdown(wait=False, cancel_futures=True)
         print(f"controller: stopping after {n.commands_sent} commands ({n.rejected_states} states rejected, "
               f"{n.loop.counts['holds']} holds)", flush=True)

@@ -18,8 +18,8 @@ Semantics of ros2_controllers' joint_trajectory_controller, on top of the loop c
 The coroutine of each goal waits on an rclpy future that the control period resolves, so nothing
 blocks the executor.
 
-With ``action.own_process`` (the default) the rclpy action server runs in a child process
-(:mod:`baxter_dac.ros.action_process`), where rclpy decodes goals of any size; this class then
+With ``action.own_process`` (the default) the rclpy action server runs in the intake process
+(:mod:`baxter_dac.ros.intake_process`), where rclpy decodes goals of any size; this class then
 receives the goals that passed the goal-time checks through a pipe and answers through it, and the
 semantics above are the same.
 """
@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
-import multiprocessing
 
 import numpy as np
 from control_msgs.action import FollowJointTrajectory
@@ -89,62 +88,40 @@ class FollowJointTrajectoryServer:
 
     """
 
-    def __init__(self, node: object, defaults: Tolerances, own_process: bool = False) -> None:
-        """Create the server ``~/follow_joint_trajectory`` (in a child process if ``own_process``)."""
+    def __init__(self, node: object, defaults: Tolerances, intake: object = None) -> None:
+        """Create the server ``~/follow_joint_trajectory``: in the intake process when ``intake`` is given."""
         self.node = node
         self.defaults = defaults
         self._pending: list[_Job] = []
         self.active: _Job | None = None
         self.server = None
-        self._conn = None
-        self._proc = None
+        self.intake = intake
         self._relayed: dict[bytes, _Job] = {}
-        self._relay_lost = False
+        if intake is not None:
+            intake.on_action = self._on_relayed
+            return
         name = f"{node.get_fully_qualified_name()}/follow_joint_trajectory"
-        if not own_process:
-            self.server = ActionServer(node, FollowJointTrajectory, name,
-                                       execute_callback=self._execute, goal_callback=self._on_goal,
-                                       cancel_callback=lambda _h: CancelResponse.ACCEPT)
-            return
-        from baxter_dac.ros import action_process
+        self.server = ActionServer(node, FollowJointTrajectory, name, execute_callback=self._execute,
+                                   goal_callback=self._on_goal,
+                                   cancel_callback=lambda _h: CancelResponse.ACCEPT)
 
-        ctx = multiprocessing.get_context("spawn")
-        self._conn, child = ctx.Pipe()
-        args = dataclasses.asdict(defaults)
-        self._proc = ctx.Process(target=action_process.serve, daemon=True, name="follow_joint_trajectory",
-                                 args=(child, name, f"{node.get_name()}_action", node.get_namespace(),
-                                       int(node.values["supervisor.max_trajectory_points"]), args))
-        self._proc.start()
-        child.close()
-
-    # ----- the relay from the action process -----
-    def poll_relay(self) -> None:
-        """Take the relayed goals and cancel requests (called by the node's intake timer)."""
-        if self._conn is None or self._relay_lost:
-            return
-        try:
-            while self._conn.poll():
-                kind, gid, *rest = self._conn.recv()
-                if kind == "goal":
-                    handle = _RelayedHandle(gid, self._send)
-                    job = _Job(handle, None, self.node._validator.submit(_decode, rest[0], self.defaults))
-                    self._relayed[gid] = job
-                    self._pending.append(job)
-                elif kind == "cancel" and gid in self._relayed:
-                    self._relayed[gid].handle.is_cancel_requested = True
-        except (EOFError, OSError):
-            self._relay_lost = True
-            self.node.get_logger().error("follow_joint_trajectory: the action process ended; goals are no longer "
-                                         "served (the topic interface still works)")
+    # ----- goals relayed by the intake process -----
+    def _on_relayed(self, item: tuple) -> None:
+        kind, gid, *rest = item
+        if kind == "goal":
+            handle = _RelayedHandle(gid, self._send)
+            job = _Job(handle, None, self.node._validator.submit(_decode, rest[0], self.defaults))
+            self._relayed[gid] = job
+            self._pending.append(job)
+        elif kind == "cancel" and gid in self._relayed:
+            self._relayed[gid].handle.is_cancel_requested = True
+        elif kind == "lost":
             for job in list(self._relayed.values()):
-                self._finish(job, "aborted", Result.INVALID_GOAL, "the action process ended")
+                self._finish(job, "aborted", Result.INVALID_GOAL, "the intake process ended")
 
     def _send(self, item: tuple) -> None:
-        if self._conn is not None and not self._relay_lost:
-            try:
-                self._conn.send(item)
-            except (BrokenPipeError, OSError):
-                self._relay_lost = True
+        if self.intake is not None:
+            self.intake.send(item)
 
     # ----- goal intake -----
     def _on_goal(self, goal: FollowJointTrajectory.Goal) -> GoalResponse:
@@ -260,8 +237,3 @@ class FollowJointTrajectoryServer:
             self._finish(job, "aborted", Result.INVALID_GOAL, "the controller is stopping")
         if self.server is not None:
             self.server.destroy()
-        if self._conn is not None:
-            self._conn.close()
-            self._proc.join(timeout=2.0)
-            if self._proc.is_alive():
-                self._proc.terminate()

@@ -1,7 +1,7 @@
 """The checks of a FollowJointTrajectory goal made at goal time, before it is accepted (no rclpy).
 
 Shared by the in-process action server and the action process
-(:mod:`baxter_dac.ros.action_process`); they follow joint_trajectory_controller's goal-time checks.
+(:mod:`baxter_dac.ros.intake_process`); they follow joint_trajectory_controller's goal-time checks.
 """
 
 from __future__ import annotations

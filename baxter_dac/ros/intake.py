@@ -1,0 +1,96 @@
+"""The controller's side of its intake process (:mod:`baxter_dac.ros.intake_process`).
+
+:class:`Intake` starts the child process and reads the pipe from a timer of the controller node. It
+hands goals and cancel requests to the action server
+(:class:`~baxter_dac.ros.follow_joint_trajectory.FollowJointTrajectoryServer`) and answers parameter
+requests with rclpy's own parameter-service logic on the controller node (the child bounds their
+size, so decoding one here is short).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import weakref
+from collections.abc import Callable
+
+from rcl_interfaces import srv
+from rclpy.parameter_service import ParameterService
+from rclpy.serialization import deserialize_message, serialize_message
+
+from baxter_dac.ros import intake_process
+
+_TYPES = {kind: getattr(srv, "".join(w.capitalize() for w in kind.split("_"))) for kind in intake_process.PARAM_KINDS}
+
+
+class _ParameterLogic(ParameterService):
+    """rclpy's parameter-service callbacks on ``node``, without creating the services (the child serves them)."""
+
+    def __init__(self, node: object) -> None:  # noqa: D107 - the parent's __init__ would create services
+        self._node_weak_ref = weakref.ref(node)
+
+
+class Intake:
+    """The intake process of ``node``; ``action`` (``{"limit", "defaults"}``) or None for parameters only.
+
+    Attributes:
+        on_action: called with each goal or cancel message of the child (set by the action server).
+        lost: the child ended (its pipe closed).
+
+    """
+
+    def __init__(self, node: object, action: dict | None) -> None:
+        """Start the child process."""
+        self.node = node
+        self.on_action: Callable[[tuple], None] | None = None
+        self.lost = False
+        self._params = _ParameterLogic(node)
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        if action is not None:
+            action = {"limit": int(action["limit"]), "defaults": dataclasses.asdict(action["defaults"])}
+        self._proc = ctx.Process(target=intake_process.serve, daemon=True, name="intake",
+                                 args=(child, node.get_fully_qualified_name(), f"{node.get_name()}_intake",
+                                       node.get_namespace(), action))
+        self._proc.start()
+        child.close()
+
+    def poll(self) -> None:
+        """Take what the child relayed (the node's intake timer calls this)."""
+        if self.lost:
+            return
+        try:
+            while self._conn.poll():
+                item = self._conn.recv()
+                if item[0] == "param":
+                    self._param(*item[1:])
+                elif self.on_action is not None:
+                    self.on_action(item)
+        except (EOFError, OSError):
+            self.lost = True
+            self.node.get_logger().error("intake process ended: follow_joint_trajectory and the parameter services "
+                                         "are no longer served (the topic interface still works)")
+            if self.on_action is not None:
+                self.on_action(("lost", None))
+
+    def _param(self, rid: int, kind: str, data: bytes) -> None:
+        srv_type = _TYPES[kind]
+        request = deserialize_message(data, srv_type.Request)
+        response = getattr(self._params, f"_{kind}_callback")(request, srv_type.Response())
+        self.send(("param_result", rid, serialize_message(response)))
+
+    def send(self, item: tuple) -> None:
+        """Send to the child (nothing once it is gone)."""
+        if self.lost:
+            return
+        try:
+            self._conn.send(item)
+        except (BrokenPipeError, OSError):
+            self.lost = True
+
+    def close(self) -> None:
+        """Close the pipe (the child ends) and wait for it, bounded."""
+        self._conn.close()
+        self._proc.join(timeout=2.0)
+        if self._proc.is_alive():
+            self._proc.terminate()
