@@ -96,6 +96,16 @@ POSITION_KD = np.array([20.0, 20.0, 10.0, 10.0, 2.0, 2.0, 1.0])  # [N·m·s/rad]
 DEFAULT_SPEED_RATIO = 0.3  # position-mode speed ratio at start (baxter_interface's default joint position speed)
 
 
+def _implausible(values: np.ndarray, limits: np.ndarray, factor: float, what: str, unit: str) -> str:
+    """The reason a command is a corrupt message (a value beyond ``factor`` × its limit), or ''."""
+    over = np.flatnonzero(np.abs(values) > factor * limits)
+    if not over.size:
+        return ""
+    j = int(over[0])
+    return (f"command: {what} {values[j]:.4g} {unit} for joint {j + 1} is implausible "
+            f"(more than {factor:g}× its limit {limits[j]:g})")
+
+
 @dataclasses.dataclass
 class SimSettings:
     """Robot-side settings of the simulation.
@@ -226,20 +236,14 @@ class ArmSimulator:
         if self.settings.bridge_safe_cmd:
             mode = min(mode, VELOCITY_MODE)
         if mode == TORQUE_MODE:
-            bound = IMPLAUSIBLE_TORQUE_FACTOR * self.settings.torque_limits
-            over = np.flatnonzero(np.abs(parsed.values) > bound)
-            if over.size:
-                j = int(over[0])
-                return (f"command: torque {parsed.values[j]:.4g} N·m for joint {j + 1} is implausible "
-                        f"(more than {IMPLAUSIBLE_TORQUE_FACTOR:g}× its limit {self.settings.torque_limits[j]:g})")
+            why = _implausible(parsed.values, self.settings.torque_limits, IMPLAUSIBLE_TORQUE_FACTOR, "torque", "N·m")
+            if why:
+                return why
             self.command_torque(parsed.values)
         elif mode == VELOCITY_MODE:
-            bound = IMPLAUSIBLE_VELOCITY_FACTOR * QD_LIMITS
-            over = np.flatnonzero(np.abs(parsed.values) > bound)
-            if over.size:
-                j = int(over[0])
-                return (f"command: velocity {parsed.values[j]:.4g} rad/s for joint {j + 1} is implausible "
-                        f"(more than {IMPLAUSIBLE_VELOCITY_FACTOR:g}× its limit {QD_LIMITS[j]:g} rad/s)")
+            why = _implausible(parsed.values, QD_LIMITS, IMPLAUSIBLE_VELOCITY_FACTOR, "velocity", "rad/s")
+            if why:
+                return why
             self.command_velocity(parsed.values)
         else:
             self.command_position(parsed.values, raw=mode == RAW_POSITION_MODE)

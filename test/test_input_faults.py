@@ -43,6 +43,12 @@ def _rig(tmp_path, node, ex, sim_time: bool, **extra):  # noqa: ANN001, ANN202
     return ctrl, commands, supervisor, state_pub, traj_pub
 
 
+def _publish_times(node, out: list) -> None:  # noqa: ANN001
+    """Collect the commands' source timestamps [s]: the controller's regularity, not this process's scheduling."""
+    node.create_subscription(JointCommand, topics.JOINT_COMMAND,
+                             lambda _m, info: out.append(info["source_timestamp"] * 1e-9), topics.STREAM_QOS)
+
+
 def _state(stamp: Time, velocity: list | None = None) -> JointState:
     msg = JointState(name=list(JOINT_NAMES), position=list(Q_START),
                      velocity=[0.0] * 7 if velocity is None else velocity)
@@ -178,10 +184,9 @@ def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, r
 
     pytest.importorskip("control_msgs.action")
     node, ex = ros
-    arrivals: list[float] = []  # [s] steady times of the commands
+    arrivals: list[float] = []  # [s] the controller's publish times of its commands
     ctrl, _commands, _sup, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=False)
-    node.create_subscription(JointCommand, topics.JOINT_COMMAND, lambda _m: arrivals.append(time.monotonic()),
-                             topics.STREAM_QOS)
+    _publish_times(node, arrivals)
     sender = None
     try:
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 120.0], [Q_START, Q_START])))
@@ -237,10 +242,9 @@ def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_p
     from baxter_dac.ros.env import localhost_env
 
     node, ex = ros
-    arrivals: list[float] = []
+    arrivals: list[float] = []  # [s] the controller's publish times of its commands
     ctrl, _commands, _sup, state_pub, traj_pub = _rig(tmp_path, node, ex, sim_time=False)
-    node.create_subscription(JointCommand, topics.JOINT_COMMAND, lambda _m: arrivals.append(time.monotonic()),
-                             topics.STREAM_QOS)
+    _publish_times(node, arrivals)
     sender = None
     try:
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 120.0], [Q_START, Q_START])))
@@ -248,6 +252,9 @@ def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_p
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         deadline = time.monotonic() + 120.0
         while time.monotonic() < deadline and sender.poll() is None:
+            state_pub.publish(_state(node.get_clock().now().to_msg()))
+            spin_for(ex, 0.01)
+        for _ in range(100):  # 1 s more after the answer
             state_pub.publish(_state(node.get_clock().now().to_msg()))
             spin_for(ex, 0.01)
         out = sender.communicate(timeout=10)[0]

@@ -10,10 +10,16 @@ size, so decoding one here is short).
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing
+import json
+import multiprocessing.connection
+import os
+import socket
+import subprocess
+import sys
 import weakref
 from collections.abc import Callable
 
+import numpy as np
 from rcl_interfaces import srv
 from rclpy.parameter_service import ParameterService
 from rclpy.serialization import deserialize_message, serialize_message
@@ -45,15 +51,21 @@ class Intake:
         self.on_action: Callable[[tuple], None] | None = None
         self.lost = False
         self._params = _ParameterLogic(node)
-        ctx = multiprocessing.get_context("spawn")
-        self._conn, child = ctx.Pipe()
+        # A plain child process, niced from its first instruction and importing only what it serves (a
+        # multiprocessing spawn re-imports the controller's whole module tree, un-niced, while the loop runs);
+        # the relay is a multiprocessing Connection over a socket pair.
+        ours, theirs = socket.socketpair()
+        self._conn = multiprocessing.connection.Connection(ours.detach())
+        args = {"fd": theirs.fileno(), "fqn": node.get_fully_qualified_name(), "node_name": f"{node.get_name()}_intake",
+                "namespace": node.get_namespace(), "action": None}
         if action is not None:
-            action = {"limit": int(action["limit"]), "defaults": dataclasses.asdict(action["defaults"])}
-        self._proc = ctx.Process(target=intake_process.serve, daemon=True, name="intake",
-                                 args=(child, node.get_fully_qualified_name(), f"{node.get_name()}_intake",
-                                       node.get_namespace(), action))
-        self._proc.start()
-        child.close()
+            args["action"] = {"limit": int(action["limit"]), "defaults": {k: np.asarray(v).tolist() if np.ndim(v)
+                                                                          else float(v) for k, v in
+                                                                          dataclasses.asdict(action["defaults"]).items()}}
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "baxter_dac.ros.intake_process", json.dumps(args)], pass_fds=(theirs.fileno(),),
+            preexec_fn=lambda: os.nice(intake_process.INTAKE_NICE))  # noqa: PLW1509 - only os.nice, before exec
+        theirs.close()
 
     def poll(self) -> None:
         """Take what the child relayed (the node's intake timer calls this)."""
@@ -91,6 +103,7 @@ class Intake:
     def close(self) -> None:
         """Close the pipe (the child ends) and wait for it, bounded."""
         self._conn.close()
-        self._proc.join(timeout=2.0)
-        if self._proc.is_alive():
+        try:
+            self._proc.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
             self._proc.terminate()

@@ -72,13 +72,8 @@ def serve(conn: object, fqn: str, node_name: str, namespace: str, action: dict |
 
     from baxter_dac.ros.env import PARENT_PID_VAR, die_with_parent
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the controller stops this process by closing the pipe
     os.environ[PARENT_PID_VAR] = str(os.getppid())  # its parent is the controller (not the runner it inherited)
     die_with_parent()
-    try:
-        os.nice(INTAKE_NICE)  # decoding a huge request must not take the CPU from the control loop
-    except OSError:
-        pass
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(node_name, namespace=namespace)
     waiting: dict[object, tuple[object, Future]] = {}  # id -> (goal handle or None, future of the answer)
@@ -199,3 +194,19 @@ def serve(conn: object, fqn: str, node_name: str, namespace: str, action: dict |
         ex.shutdown(timeout_sec=1.0)
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The child's entry point: ``python -m baxter_dac.ros.intake_process JSON`` (started by ``Intake``, niced)."""
+    import json
+    import multiprocessing.connection
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the controller stops this process by closing the pipe
+    args = json.loads((sys.argv[1:] if argv is None else argv)[0])
+    conn = multiprocessing.connection.Connection(int(args["fd"]))
+    serve(conn, args["fqn"], args["node_name"], args["namespace"], args["action"])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
