@@ -346,6 +346,8 @@ class Runner:
                 elif kind == "future_stamp":
                     if not self.injector.future_stamp(float(f.get("offset_s", 1e5))):
                         f["started"] = None  # no state seen yet: try again next period
+                elif kind == "negative_clock":
+                    self.injector.negative_clock(int(f.get("sec", -5)))
                 elif kind == "flood":
                     self.injector.start_flood(float(f.get("duration_s", 4.0)), float(f.get("rate_hz", 5000.0)))
                 else:

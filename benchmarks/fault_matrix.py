@@ -31,6 +31,7 @@ FAULTS = [
     ("stall 0.5 s", {"kind": "stall", "at_s": 2.0, "duration_s": 0.5}),
     ("sim_restart", {"kind": "sim_restart", "at_s": 2.0}),
     ("flood 4 s", {"kind": "flood", "at_s": 2.0}),
+    ("negative /clock", {"kind": "negative_clock", "at_s": 2.0}),
 ]
 
 

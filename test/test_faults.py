@@ -44,6 +44,13 @@ def test_future_stamped_state_is_rejected_once_and_changes_nothing(tmp_path) -> 
     assert row["max_tau_frac"] < 1.0 and row["worst_e"] < 5.0
 
 
+def test_a_negative_clock_sample_is_survived_by_every_process_of_the_demo(tmp_path) -> None:  # noqa: ANN001
+    """One /clock at −5 s mid-run: the controller and the runner survive it, log it, and tracking goes on."""
+    row = _run(tmp_path, {"kind": "negative_clock", "at_s": 2.0})
+    assert "negative time" in row["log"] and "Traceback" not in row["log"], row["log"]
+    assert row["max_tau_frac"] < 1.0 and row["worst_e"] < 5.0, row
+
+
 def test_controller_stall_holds_and_resumes_smoothly(tmp_path) -> None:  # noqa: ANN001
     """A 0.5 s SIGSTOP of the controller: HOLD → RECOVERING → ACTIVE, no spike after resume, back on track."""
     row = _run(tmp_path, {"kind": "stall", "at_s": 2.0, "duration_s": 0.5})

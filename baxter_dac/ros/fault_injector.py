@@ -59,6 +59,7 @@ class FaultInjector(Node):
         self.started_ns: int | None = None
         self.ended_ns: int | None = None
         self._thread: threading.Thread | None = None
+        self._clock_pubs: list | None = None
 
     def _on_state(self, data: bytes) -> None:
         self.latest = data
@@ -81,6 +82,25 @@ class FaultInjector(Node):
         self.pub.publish(msg)
         self.sent += 1
         return True
+
+    def negative_clock(self, sec: int = -5) -> None:
+        """Publish one ``/clock`` sample at ``sec`` s (a second clock source, a replay, a sim restarting near 0).
+
+        On a best-effort writer as well as a reliable one, so rclpy's own time-source readers get it too.
+        """
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        if self._clock_pubs is None:
+            self._clock_pubs = [self.create_publisher(Clock, topics.CLOCK, topics.STREAM_PUB_QOS),
+                                self.create_publisher(Clock, topics.CLOCK,
+                                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))]
+        msg = Clock()
+        msg.clock.sec = int(sec)
+        self.started_ns = self.ended_ns = time.time_ns()
+        for pub in self._clock_pubs:
+            pub.publish(msg)
+        self.sent += 1
 
     def start_flood(self, duration_s: float = 4.0, rate_hz: float = 5000.0) -> None:
         """Publish invalid states for ``duration_s`` at about ``rate_hz`` from a background thread."""
