@@ -241,6 +241,7 @@ class TrackingLoop:
         self.traj: JointTrajectory | None = None
         self.traj_start = 0.0  # [s] clock time of the trajectory's t = 0
         self._pending: tuple[JointTrajectory, float] | None = None
+        self._pending_internal = False  # set_trajectory(internal=True): the action server's own hold
         self._state: tuple[np.ndarray, np.ndarray, float, float] | None = None  # q, qd, stamp, received (clock)
         self._used_stamp = -np.inf  # stamp of the state the law last used
         self._jump_v_min = 2.0 * float(config.velocity_limits.min())  # [rad/s] fast bound of _jumped
@@ -323,6 +324,7 @@ class TrackingLoop:
             self._restart_hold_timer(now)
             self._need_fresh = True
             self._fault_time = now
+            self._hold_q = None  # held where the arm is now (it may have been moved while the robot was off)
 
     @property
     def inhibited(self) -> dict[str, str]:
@@ -481,7 +483,7 @@ class TrackingLoop:
             self._hold_q = None
         return None
 
-    def set_trajectory(self, traj: JointTrajectory, start_s: float, now: float) -> str:
+    def set_trajectory(self, traj: JointTrajectory, start_s: float, now: float, internal: bool = False) -> str:
         """Run ``traj`` from clock time ``start_s`` (0: now); returns a line for the log.
 
         A trajectory whose start lies in the past runs from its current point, entered from the
@@ -505,7 +507,8 @@ class TrackingLoop:
             raise TrajectoryError(f"header.stamp: the trajectory ended {now - start - traj.end_time:.3f} s ago "
                                   "(start + last time_from_start is in the past)")
         self._pending = (traj, start)
-        if "execution" in self._inhibits:
+        self._pending_internal = internal
+        if "execution" in self._inhibits and not internal:
             self.set_inhibit(None, now, "execution")  # a new trajectory is a new try, judged afresh
         if self.mode == Mode.IDLE:
             self._idle_reason = "trajectory accepted, waiting for a fresh joint state to start it"
@@ -584,7 +587,8 @@ class TrackingLoop:
             else:
                 traj = joined
         self.traj, self.traj_start = traj, start
-        self._reentries = 0
+        if not self._pending_internal:  # a hold the action server set keeps the count of re-entries
+            self._reentries = 0
         if self.mode == Mode.HOLD:
             return  # a new trajectory during a fault: entered through the HOLD exit (hold time, fresh state)
         self._start_tracking(q, qd, now, blend_always=False)

@@ -18,7 +18,9 @@ from baxter_dac.joints import JOINT_NAMES
 PROBE_TORQUE_NM = 2.0  # [N·m] on S0 (S0 rotates the arm about the vertical: no gravity load)
 PROBE_S = 0.25  # [s] longest probe
 PROBE_STOP_RAD = 0.03  # [rad] the probe ends early once S0 moved this far
-PROBE_SPEED_SHARE = 0.6  # of the command's number in rad/s (clipped to S0's limit): reached only in velocity mode
+PROBE_SPEED_SHARE = 0.4  # of the command's number in rad/s (clipped to S0's limit: 0.6 rad/s): velocity mode only
+#: (torque mode reaches at most √(2·2 N·m/1 kg·m²·0.03 rad) ≈ 0.35 rad/s by the probe's stop; a velocity loop of
+#: 60 ms time constant is at 0.83 rad/s there)
 PROBE_MIN_MOTION_RAD = 2e-4  # [rad] less than this: the arm did not respond at all
 MIN_STATE_RATE_HZ = 50.0  # [Hz] joint states slower than this cannot carry the control loop
 ESTOP_PRESSED = 1

@@ -268,10 +268,10 @@ class ArmSimulator:
             self.estop_button = ESTOP_BUTTON_RELEASED
 
     def set_error(self, error: bool) -> None:
-        """A fault of the robot (a test sets it): disabled while in error; a reset clears it."""
+        """A fault of the robot (a test sets it): disabled and in error until a reset (False: the cause is gone)."""
         if error:
             self.set_enabled(False)
-        self.error = bool(error)
+            self.error = True
 
     def super_reset(self) -> str | None:
         """``/robot/set_super_reset``: clear stop and error (left disabled); the reason when refused."""

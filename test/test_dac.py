@@ -334,3 +334,16 @@ def test_signal_views_are_read_only_and_current() -> None:
             np.testing.assert_array_equal(views[name], copies[name])
     with pytest.raises(ValueError):
         views["k1"][0] = 1.0
+
+
+def test_lowered_torque_limits_clamp_the_next_step() -> None:
+    """set_torque_limits at run time: the next command is within the new limits (the cached clamp follows)."""
+    from baxter_dac.controllers.dac import TABLE2, DecentralizedAdaptiveController
+
+    ctrl = DecentralizedAdaptiveController(TABLE2)
+    big = np.full(7, 1.0)
+    ctrl.step(np.zeros(7), np.zeros(7), big, np.zeros(7), np.zeros(7), 0.01)
+    low = np.full(7, 0.5)
+    ctrl.set_torque_limits(low)
+    tau = ctrl.step(np.zeros(7), np.zeros(7), big, big, np.zeros(7), 0.01)
+    assert np.all(np.abs(tau) <= low + 1e-12) and ctrl.saturated.any()

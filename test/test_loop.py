@@ -483,3 +483,30 @@ def test_states_whose_stamps_restart_lower_are_counted_for_the_step_rate() -> No
     new = h.modes()[-400:]
     # re-entry after the hold time and a window of the new states, not once their stamps pass the old ones (2 s)
     assert Mode.RECOVERING in new[:120], new.count(Mode.HOLD)
+
+
+def test_the_action_servers_own_hold_does_not_lift_the_execution_check() -> None:
+    """An 'execution' inhibit survives an internal hold trajectory (the action's); a user's trajectory lifts it."""
+    from baxter_dac.trajectory import JointTrajectory
+
+    h = Harness()
+    h.run_until(1.0)
+    h.loop.set_inhibit("commands are not executed as torques", h.sim.time, "execution")
+    q = h.loop.measured[0]
+    h.loop.set_trajectory(JointTrajectory([0.0], [q]), 0.0, h.sim.time, internal=True)
+    assert "execution" in h.loop.inhibited
+    h.run_until(3.0)
+    assert all(r[1] == Mode.HOLD for r in h.window(1.0 + h.dt, 3.0))
+    h.loop.set_trajectory(JointTrajectory([0.0], [q]), 0.0, h.sim.time)
+    assert "execution" not in h.loop.inhibited
+
+
+def test_lifting_an_inhibit_holds_where_the_arm_is_now() -> None:
+    """After a robot inhibit is lifted in HOLD the hold target is taken from the next fresh state, not the old one."""
+    h = Harness()
+    h.run_until(1.0)
+    h.loop.set_inhibit("the robot reports disabled", h.sim.time)
+    h.run_until(1.5)
+    assert h.loop._hold_q is not None
+    h.loop.set_inhibit(None, h.sim.time)
+    assert h.loop._hold_q is None

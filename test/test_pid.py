@@ -54,3 +54,14 @@ def test_invalid_gains() -> None:
         PidGains(kp=-np.ones(7), ki=np.zeros(7), kd=np.zeros(7))
     with pytest.raises(ConfigError, match="anti_windup"):
         PidController(PidGains.from_dac(TABLE2), anti_windup="clamp")
+
+
+def test_lowered_torque_limits_clamp_both_signs() -> None:
+    """set_torque_limits at run time: a large negative error is clamped at the new −limit, not the old one."""
+    from baxter_dac.controllers.pid import PidController, PidGains
+
+    ctrl = PidController(PidGains(kp=np.full(7, 100.0), ki=np.zeros(7), kd=np.zeros(7)))
+    low = np.full(7, 0.5)
+    ctrl.set_torque_limits(low)
+    tau = ctrl.step(np.zeros(7), np.zeros(7), np.full(7, -1.0), np.zeros(7), np.zeros(7), 0.01)
+    np.testing.assert_allclose(tau, -low)

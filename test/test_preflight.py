@@ -64,9 +64,13 @@ def test_the_state_rate_threshold_on_both_sides() -> None:
 
 
 def test_probe_classification() -> None:
-    """A velocity-mode answer (0.9 of 1.5 rad/s) is VELOCITY; a slow torque answer TORQUE; nothing NONE."""
-    assert classify_probe(1.0, 0.03, 2.0, 1.5) is Probe.VELOCITY
-    assert classify_probe(0.3, 0.01, 2.0, 1.5) is Probe.TORQUE
+    """Just above / below PROBE_SPEED_SHARE of the clipped command is VELOCITY / TORQUE; nothing is NONE."""
+    from baxter_dac.preflight import PROBE_SPEED_SHARE
+
+    edge = PROBE_SPEED_SHARE * 1.5
+    assert classify_probe(edge * 1.01, 0.03, 2.0, 1.5) is Probe.VELOCITY
+    assert classify_probe(edge * 0.99, 0.03, 2.0, 1.5) is Probe.TORQUE
+    assert classify_probe(0.35, 0.03, 2.0, 1.5) is Probe.TORQUE  # torque mode's bound at the probe's stop
     assert classify_probe(0.0, 0.0, 2.0, 1.5) is Probe.NONE
 
 

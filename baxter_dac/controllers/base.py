@@ -68,6 +68,17 @@ class Controller(abc.ABC):
         self.saturated = np.zeros(N_JOINTS, dtype=bool)
         self._in_buf = np.zeros((5, N_JOINTS))  # scratch of the input check
 
+    def set_torque_limits(self, torque_limits: object) -> None:
+        """Replace the output clamp [N·m] (7,) at run time; the law's cached bounds follow."""
+        limits = joint_vector(torque_limits, "torque_limits")
+        if np.any(limits <= 0):
+            raise ConfigError("torque_limits: expected 7 positive values")
+        self.torque_limits = limits
+        self._limits_changed()
+
+    def _limits_changed(self) -> None:  # noqa: B027 - a hook with nothing to do by default
+        """Hook: rebuild what a law caches from ``torque_limits`` (none by default)."""
+
     @abc.abstractmethod
     def reset(self) -> None:
         """Return every internal state to its initial value."""

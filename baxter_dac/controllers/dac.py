@@ -271,6 +271,9 @@ class DecentralizedAdaptiveController(Controller):
         self._has_prev = False  # no previous sample: the next step is t = 0
         self.saturated = np.zeros(N_JOINTS, dtype=bool)
 
+    def _limits_changed(self) -> None:
+        self._build()
+
     def set_gains(self, gains: DacGains) -> None:
         """Replace the gains (and rebuild the constant matrices), keeping the integrals (safe at run time)."""
         if not isinstance(gains, DacGains):

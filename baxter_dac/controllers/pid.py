@@ -95,6 +95,9 @@ class PidController(Controller):
         self.i_term = np.zeros(N_JOINTS)
         self.saturated = np.zeros(N_JOINTS, dtype=bool)
 
+    def _limits_changed(self) -> None:
+        self._neg_lim = -self.torque_limits
+
     def set_gains(self, gains: PidGains) -> None:
         """Replace the gains, keeping the integral."""
         if not isinstance(gains, PidGains):

@@ -288,7 +288,9 @@ class ControllerNode(Node):
             self.scenario = scen
             self.gain_policy.accepted(time.monotonic())
         if "controller.torque_limits" in live:
-            self.ctrl.torque_limits = np.asarray(live["controller.torque_limits"], dtype=float)
+            self.ctrl.set_torque_limits(np.asarray(live["controller.torque_limits"], dtype=float))
+            if self.loop.execution is not None:
+                self.loop.execution.torque_limits = self.ctrl.torque_limits.copy()
         if "state_timeout_s" in live:
             self.loop.cfg = dataclasses.replace(self.loop.cfg, state_timeout_s=float(live["state_timeout_s"]))
         self.values.update(live)

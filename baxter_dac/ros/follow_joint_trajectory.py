@@ -229,7 +229,7 @@ class FollowJointTrajectoryServer:
         """Hold the measured position (a 1-point trajectory from now)."""
         measured = self.node.loop.measured
         if measured is not None:
-            self.node.loop.set_trajectory(JointTrajectory([0.0], [measured[0]]), 0.0, now)
+            self.node.loop.set_trajectory(JointTrajectory([0.0], [measured[0]]), 0.0, now, internal=True)
 
     def shutdown(self) -> None:
         """Abort every goal (the node stops); the action process ends when its pipe closes."""

@@ -22,6 +22,12 @@ def goal_refusal(goal: object, limit: int, defaults: Tolerances) -> str | None:
         return f"points: expected 1 to {limit} points, got {len(traj.points)}"
     if goal.multi_dof_trajectory.points or goal.multi_dof_trajectory.joint_names:
         return "multi_dof_trajectory: not supported"
+    n = len(JOINT_NAMES)
+    for i, p in enumerate(traj.points):  # bounded by the count above: the relayed message stays small
+        for field in ("positions", "velocities", "accelerations", "effort"):
+            k = len(getattr(p, field))
+            if k not in (0, n):
+                return f"points[{i}].{field}: expected 0 or {n} values, got {k}"
     try:
         merged_tolerances(goal, defaults)
     except BaxterDacError as exc:

@@ -12,10 +12,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import multiprocessing.connection
-import os
+import queue
 import socket
 import subprocess
 import sys
+import threading
 import weakref
 from collections.abc import Callable
 
@@ -26,6 +27,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 
 from baxter_dac.ros import intake_process
 
+SEND_QUEUE = 256  # items queued for the child at most
+MAX_ITEMS_PER_POLL = 32  # relayed items handled per timer call at most (the rest wait 10 ms)
 _TYPES = {kind: getattr(srv, "".join(w.capitalize() for w in kind.split("_"))) for kind in intake_process.PARAM_KINDS}
 
 
@@ -63,16 +66,23 @@ class Intake:
                                                                           else float(v) for k, v in
                                                                           dataclasses.asdict(action["defaults"]).items()}}
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "baxter_dac.ros.intake_process", json.dumps(args)], pass_fds=(theirs.fileno(),),
-            preexec_fn=lambda: os.nice(intake_process.INTAKE_NICE))  # noqa: PLW1509 - only os.nice, before exec
+            ["nice", "-n", str(intake_process.INTAKE_NICE), sys.executable, "-m", "baxter_dac.ros.intake_process",
+             json.dumps(args)], pass_fds=(theirs.fileno(),))
         theirs.close()
+        # Sends go through a thread with a bounded queue: the control thread never blocks on a busy child
+        # (feedback is dropped when the queue is full; results and answers wait for room).
+        self._out: queue.Queue = queue.Queue(maxsize=SEND_QUEUE)
+        self._sender = threading.Thread(target=self._send_loop, name="intake-send", daemon=True)
+        self._sender.start()
 
     def poll(self) -> None:
         """Take what the child relayed (the node's intake timer calls this)."""
         if self.lost:
             return
         try:
-            while self._conn.poll():
+            for _ in range(MAX_ITEMS_PER_POLL):
+                if not self._conn.poll():
+                    break
                 item = self._conn.recv()
                 if item[0] == "param":
                     self._param(*item[1:])
@@ -86,24 +96,55 @@ class Intake:
                 self.on_action(("lost", None))
 
     def _param(self, rid: int, kind: str, data: bytes) -> None:
+        """Answer one relayed parameter request (a request rclpy cannot apply is answered None: refused)."""
         srv_type = _TYPES[kind]
-        request = deserialize_message(data, srv_type.Request)
-        response = getattr(self._params, f"_{kind}_callback")(request, srv_type.Response())
-        self.send(("param_result", rid, serialize_message(response)))
+        try:
+            request = deserialize_message(data, srv_type.Request)
+            if kind == "set_parameters" and len(request.parameters) > 1:
+                # all or none: one by one, the gain rule's interval let the first gain through and refused the rest
+                atomic = self._params._set_parameters_atomically_callback(
+                    srv.SetParametersAtomically.Request(parameters=request.parameters),
+                    srv.SetParametersAtomically.Response())
+                response = srv_type.Response(results=[atomic.result] * len(request.parameters))
+            else:
+                response = getattr(self._params, f"_{kind}_callback")(request, srv_type.Response())
+            answer = serialize_message(response)
+        except Exception as exc:  # noqa: BLE001 - a malformed request must not leave the client waiting
+            self.node.get_logger().warning(f"parameter request refused: {type(exc).__name__}: {exc}",
+                                           throttle_duration_sec=1.0)
+            answer = None
+        self.send(("param_result", rid, answer))
 
     def send(self, item: tuple) -> None:
-        """Send to the child (nothing once it is gone)."""
+        """Queue ``item`` for the child (feedback is dropped when the queue is full; nothing once it is gone)."""
         if self.lost:
             return
         try:
-            self._conn.send(item)
-        except (BrokenPipeError, OSError):
-            self.lost = True
+            self._out.put(item, block=item[0] != "feedback", timeout=1.0)
+        except queue.Full:
+            pass
+
+    def _send_loop(self) -> None:
+        while True:
+            item = self._out.get()
+            if item is None:
+                return
+            try:
+                self._conn.send(item)
+            except (BrokenPipeError, OSError):
+                self.lost = True
+                return
 
     def close(self) -> None:
-        """Close the pipe (the child ends) and wait for it, bounded."""
+        """Let the queued answers go, close the pipe (the child ends) and wait for it, bounded."""
+        try:
+            self._out.put(None, timeout=1.0)
+            self._sender.join(timeout=1.0)
+        except queue.Full:
+            pass
         self._conn.close()
         try:
             self._proc.wait(timeout=2.0)
         except subprocess.TimeoutExpired:
             self._proc.terminate()
+            self._proc.wait(timeout=2.0)

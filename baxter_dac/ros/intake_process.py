@@ -107,7 +107,7 @@ def serve(conn: object, fqn: str, node_name: str, namespace: str, action: dict |
             answer = await done
             waiting.pop(rid, None)
             if answer is None:
-                return _refusal(kind, request, response, "the controller is stopping")
+                return _refusal(kind, request, response, "the controller could not apply this request (see its log)")
             return deserialize_message(answer, srv_type.Response)
 
         node.create_service(srv_type, f"{fqn}/{kind}", call, qos_profile=qos_profile_parameters)
