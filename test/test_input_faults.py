@@ -27,6 +27,9 @@ from baxter_dac.trajectory import JointTrajectory  # noqa: E402
 pytestmark = pytest.mark.ros
 
 BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+#: [s] longest gap between the controller's commands while a huge request is handled: the fault it guards against
+#: stopped them for 0.6–1.5 s; a loaded 2-core host's scheduling alone reached 0.32 s.
+MAX_GAP_S = 0.5
 
 
 def _rig(tmp_path, node, ex, sim_time: bool, **extra):  # noqa: ANN001, ANN202
@@ -176,7 +179,11 @@ print("accepted" if fut.result().accepted else "rejected", flush=True)
 
 
 def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, ros) -> None:  # noqa: ANN001
-    """A 100 000-point goal (sent from another process) is rejected; the commands keep coming, no gap ≥ 0.1 s."""
+    """A 100 000-point goal (sent from another process) is rejected; the loop never stalls, commands keep coming.
+
+    The gap bound (0.5 s) separates the fault (1.5 s measured when the controller decoded the goal itself) from
+    a loaded host's scheduling (47 ms alone, up to 0.32 s in a loaded CI run); the gap is printed.
+    """
     import subprocess
     import sys
 
@@ -210,7 +217,7 @@ def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, r
     assert "rejected" in out and "got 100000" in log, (out, log)
     gaps = np.diff(np.asarray(arrivals))
     print(f"commands: {len(arrivals)}, longest gap {gaps.max() * 1e3:.1f} ms")
-    assert len(arrivals) > 200 and gaps.max() < 0.1, (len(arrivals), gaps.max(), log)
+    assert len(arrivals) > 200 and gaps.max() < MAX_GAP_S, (len(arrivals), gaps.max(), log)
     assert "no control step" not in log, log
 
 
@@ -223,7 +230,7 @@ node = rclpy.create_node("huge_param_sender")
 client = node.create_client(SetParameters, "/baxter_dac_controller/set_parameters")
 assert client.wait_for_service(timeout_sec=30)
 req = SetParameters.Request(parameters=[Parameter(name=f"p{i}", value=ParameterValue(type=2, integer_value=i))
-                                        for i in range(20000)])
+                                        for i in range(50000)])
 print("sending", flush=True)
 fut = client.call_async(req)
 rclpy.spin_until_future_complete(node, fut, timeout_sec=60)
@@ -233,7 +240,10 @@ print(f"answered {len(r)}: {r[0].reason}", flush=True)
 
 
 def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_path, ros) -> None:  # noqa: ANN001
-    """A SetParameters request of 20 000 entries is refused by the intake process; no command gap ≥ 0.1 s."""
+    """A SetParameters request of 50 000 entries is refused by the intake process; the loop never stalls.
+
+    (In the controller's own process a 20 000-entry request had stopped the commands for 0.61 s.)
+    """
     import subprocess
     import sys
 
@@ -267,8 +277,9 @@ def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_p
         if sender is not None and sender.poll() is None:
             sender.kill()
         ctrl.stop()
-    assert "answered 20000: parameter request refused: 20000 entries" in out, out
+    assert "answered 50000: parameter request refused: 50000 entries" in out, out
     assert rate == 100.0
     gaps = np.diff(np.asarray(arrivals))
     print(f"commands: {len(arrivals)}, longest gap {gaps.max() * 1e3:.1f} ms")
-    assert len(arrivals) > 100 and gaps.max() < 0.1, (len(arrivals), gaps.max(), ctrl.log())
+    assert len(arrivals) > 100 and gaps.max() < MAX_GAP_S, (len(arrivals), gaps.max(), ctrl.log())
+    assert "no control step" not in ctrl.log(), ctrl.log()
