@@ -40,14 +40,16 @@ import numpy as np
 from baxter_dac.joints import N_JOINTS, QD_LIMITS
 
 WINDOW_S = 0.25  # [s] of torque periods judged at most
-MIN_WINDOW_S = 0.05  # [s] of torque periods judged at least
+MIN_WINDOW_S = 0.02  # [s] of torque periods judged at least (5 periods at least; at 1 kHz a conversion trips the
+#: velocity limit within 50 ms)
 EVAL_PERIOD_S = 0.05  # [s] between two judgements
 ACTIVATION_WINDOW_S = 0.4  # [s] after an activation in which it judges on its own
 LAG_TIME_CONSTANTS_S = (0.0, 0.005, 0.01, 0.02, 0.04, 0.08)  # [s] first-order lags of a velocity loop tried
+DEAD_TIME_SAMPLES = (0, 1, 2)  # transport delays tried, in samples, before the lag
 VELOCITY_FIT_RATIO = 0.2  # residual / signal below this: the arm follows the command as a velocity
 RUNAWAY_SPEED_SHARE = 0.8  # of the velocity limit, in the command's direction
 RUNAWAY_REFERENCE_SHARE = 0.5  # of the velocity limit: the reference is at most this fast
-RUNAWAY_S = 0.02  # [s] of consecutive periods
+RUNAWAY_S = 0.005  # [s] of consecutive periods (2 at least: at 1 kHz the arm passes 0.8 to 1.0 of its limit in < 20 ms)
 MIN_VELOCITY_RMS = 0.02  # [rad/s] a joint's command read as a velocity must be this large to be judged
 #: The joints the fit judges: S0, S1 (diagonal inertia 1–4 kg·m² over the workspace). A light joint behind a
 #: damping law responds like a slow velocity loop in torque mode too (a 0.3 kg·m² joint fitted at 0.2).
@@ -104,6 +106,23 @@ class ExecutionMonitor:
         self.last = ExecutionVerdict(Execution.UNKNOWN)
         self.min_fit_ratio = np.inf  # smallest fit ratio judged in a torque run (benchmarks: the margin)
 
+    @property
+    def in_activation_window(self) -> bool:
+        """Whether torque has been sent for less than :data:`ACTIVATION_WINDOW_S` since the last activation."""
+        return 0 < self._count <= self._active
+
+    @staticmethod
+    def follows_command(qd: np.ndarray, tau_prev: np.ndarray, qd_ref: np.ndarray) -> bool:
+        """Whether the fastest joint (relative to its limit) moves the way its last command points.
+
+        That command must be at least half the joint's velocity limit read as rad/s, and the reference must ask
+        less than half of the limit: a velocity-mode robot running a torque law's numbers does that, an arm
+        falling against its torque does not.
+        """
+        j = int(np.argmax(np.abs(qd) / QD_LIMITS))
+        return bool(qd[j] * tau_prev[j] > 0 and abs(tau_prev[j]) >= 0.5 * QD_LIMITS[j]
+                    and abs(qd_ref[j]) <= RUNAWAY_REFERENCE_SHARE * QD_LIMITS[j])
+
     def reset(self) -> None:
         """Forget the window (the torque commands stopped: HOLD, IDLE; the next torque is an activation)."""
         self._count = 0
@@ -141,7 +160,14 @@ class ExecutionMonitor:
         return self.judge()
 
     def judge(self) -> ExecutionVerdict:
-        """Judge the samples held now (UNKNOWN when there are too few)."""
+        """Judge the samples held now (UNKNOWN when there are too few); a runaway under way counts at once."""
+        if self._runaway.max() >= 2 and self.last.execution is not Execution.VELOCITY_LIKE:
+            j = int(np.argmax(self._runaway))
+            self.last = ExecutionVerdict(Execution.VELOCITY_LIKE, text=(
+                "commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (joint "
+                f"{j + 1} ran away in the direction of its command, beyond its velocity limit read as rad/s, as a "
+                "velocity-mode robot would; build the bridge with -DSAFE_CMD=OFF)"))
+            return self.last
         n = min(self._count, self.size)
         if n < self.min_samples:
             return ExecutionVerdict(Execution.UNKNOWN)
@@ -176,9 +202,13 @@ class ExecutionMonitor:
         al = np.asarray([x for x in alphas if x < 1.0])[:, None, None]  # (L − 1, 1, 1): the lags but none
         a = 1.0 - al
         e = np.arange(1, len(uv) + 1, dtype=float)[None, :, None]  # (1, n, 1)
-        lagged = a ** e * (v[0] + al * np.cumsum(a ** -e * uv[None], axis=1))  # (L − 1, n, 7)
-        pred = np.concatenate((uv[None], lagged))  # lag 0 first, as LAG_TIME_CONSTANTS_S
-        sig = np.sum(pred * pred, axis=1)  # (L, 7)
+        preds = []
+        for d in DEAD_TIME_SAMPLES:  # plus a transport delay of d samples (a real-time loop's: 1–2 at 1 kHz)
+            ud = uv if d == 0 else np.concatenate((np.repeat(v[:1], d, axis=0), uv[:-d]))
+            lagged = a ** e * (v[0] + al * np.cumsum(a ** -e * ud[None], axis=1))  # (L − 1, n, 7)
+            preds += [ud[None], lagged]  # lag 0 first, as LAG_TIME_CONSTANTS_S
+        pred = np.concatenate(preds)  # (D·L, n, 7)
+        sig = np.sum(pred * pred, axis=1)  # (D·L, 7)
         res = np.sum((v[None] - pred) ** 2, axis=1)
         best = np.argmin(res / np.maximum(sig, 1e-300), axis=0)  # each joint's own lag (its own loop)
         cols = np.arange(N_JOINTS)
@@ -187,7 +217,7 @@ class ExecutionMonitor:
         if not seen.any():
             return ExecutionVerdict(Execution.UNKNOWN)
         ratio = float(resid[seen].sum() / signal[seen].sum())
-        tc = float(np.median(np.asarray(LAG_TIME_CONSTANTS_S)[best[seen]]))
+        tc = float(np.median(np.tile(LAG_TIME_CONSTANTS_S, len(DEAD_TIME_SAMPLES))[best[seen]]))
         if ratio < VELOCITY_FIT_RATIO:
             return ExecutionVerdict(Execution.VELOCITY_LIKE, ratio, tc, (
                 "commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (the measured "

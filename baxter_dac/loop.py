@@ -519,14 +519,28 @@ class TrackingLoop:
         return f"trajectory accepted: {len(traj.times)} points, {traj.duration:.2f} s, starts at {when}"
 
     # ----- supervisor -----
-    def _enter_hold(self, now: float, reason: str, tracking: bool, q: np.ndarray | None) -> None:
+    def _enter_hold(self, now: float, reason: str, tracking: bool, q: np.ndarray | None,
+                    velocity_fault: tuple | None = None) -> None:
         if tracking and self._exec_primed and "execution" not in self._inhibits:
             # a tracking fault in the first periods of a bridge's conversion: name that cause, no re-entry
-            verdict = self.execution.judge()
+            mon = self.execution
+            verdict = mon.judge()
+            text = ""
             if verdict.execution in (Execution.VELOCITY_LIKE, Execution.NO_RESPONSE):
-                self._inhibits["execution"] = verdict.text
+                text = verdict.text
+            elif (velocity_fault is not None and self._reentries == 0 and mon.in_activation_window
+                  and mon.follows_command(*velocity_fault)):
+                # a joint past its velocity limit, the way its command points, within 0.4 s of a trajectory's first
+                # activation: a torque law on a velocity-mode robot does that (1 kHz: 50–70 ms, its commands
+                # chattering so that no fit can tell), a torque-mode start (blended, from rest) does not; no
+                # automatic re-entry onto the same robot (a re-entry's runaway is left to the other checks)
+                text = ("commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (a joint "
+                        "passed its velocity limit right after the torque commands began; baxter-dac check-robot "
+                        "--probe tells for sure)")
+            if text:
+                self._inhibits["execution"] = text
                 self._inhibit = next(iter(self._inhibits.values()))
-                reason = f"{verdict.text} [{reason}]"
+                reason = f"{text} [{reason}]"
                 tracking = False
         if tracking:
             self._reentries += 1
@@ -546,6 +560,8 @@ class TrackingLoop:
         left = self.cfg.max_reentries - self._reentries
         then = ("re-entering when fresh states arrive" if left >= 0 or not tracking
                 else "no re-entry left: holding until a new trajectory")
+        if "execution" in self._inhibits:
+            then = "no re-entry until a new trajectory"
         self._event("error" if tracking else "warning",
                     f"HOLD: {reason}; position hold at the measured position, adaptation reset; {then}")
 
@@ -693,7 +709,7 @@ class TrackingLoop:
         if (np.abs(qd) > cfg.velocity_limits).any():
             j = int(np.argmax(np.abs(qd) / cfg.velocity_limits))
             self._enter_hold(now, f"joint {j + 1} moves at {abs(qd[j]):.2f} rad/s (> {cfg.velocity_limits[j]:.2f})",
-                             tracking=True, q=q)
+                             tracking=True, q=q, velocity_fault=(qd, self._tau_prev, qd_r))
             return self._hold_period(now, self._state, True)
         err = np.abs(q_r - q)
         if (err > cfg.path_tolerance).any():

@@ -38,7 +38,9 @@ def _run(plant: str, n: int, noise: float = 0.0, bandwidth: float = 50.0, inerti
 
 def test_a_velocity_loop_is_recognised_at_the_first_judgement() -> None:
     """A 50/s velocity loop: VELOCITY_LIKE at the first judgement (MIN_WINDOW_S of samples); SAFE_CMD named."""
-    v = _run("velocity", round(MIN_WINDOW_S / DT) + 2)[0]
+    n = ExecutionMonitor(DT, TORQUE_LIMITS).min_samples
+    assert n == max(5, round(MIN_WINDOW_S / DT)) + 1
+    v = _run("velocity", n + 1)[0]
     assert v.execution is Execution.VELOCITY_LIKE and "SAFE_CMD" in v.text
 
 

@@ -121,11 +121,12 @@ def test_an_e_stop_holds_the_controller_with_its_cause_and_re_entry_needs_the_ro
     assert "HOLD: the robot's e-stop is pressed (source user)" in log, log
 
 
-def test_torques_executed_as_velocities_are_detected_and_held(tmp_path, ros) -> None:  # noqa: ANN001
-    """Sim with bridge_safe_cmd: HOLD naming SAFE_CMD within 0.3 s of the first torque; the arm moves < 2°."""
+@pytest.mark.parametrize("rate_hz", [100.0, 1000.0])
+def test_torques_executed_as_velocities_are_detected_and_held(tmp_path, ros, rate_hz) -> None:  # noqa: ANN001
+    """Sim with bridge_safe_cmd, 100 Hz and 1 kHz: HOLD naming SAFE_CMD within 0.3 s of the first torque, < 3° moved."""
     node, ex = ros
-    sim = _sim(tmp_path, start_enabled=False, bridge_safe_cmd=True)
-    ctrl = _controller(tmp_path)
+    sim = _sim(tmp_path, start_enabled=False, bridge_safe_cmd=True, joint_state_rate_hz=rate_hz)
+    ctrl = _controller(tmp_path, control_rate_hz=rate_hz)
     try:
         probe = Probe(node)
         traj_pub = node.create_publisher(JointTrajectoryMsg, topics.TRAJECTORY, topics.LATCHED_QOS)
@@ -147,7 +148,7 @@ def test_torques_executed_as_velocities_are_detected_and_held(tmp_path, ros) -> 
     assert "commands are not executed as torques: is baxter_bridge built with SAFE_CMD?" in log, log
     assert first is not None and held is not None and held - first < 0.3, (first, held)
     moved = max(float(np.max(np.abs(q - q0))) for t, q in probe.history if t <= held)  # [rad] until the HOLD
-    print(f"bridge conversion: HOLD {(held - first) * 1e3:.0f} ms after the first torque, arm moved "
+    print(f"bridge conversion at {rate_hz:g} Hz: HOLD {(held - first) * 1e3:.0f} ms after the first torque, arm moved "
           f"{np.degrees(moved):.2f}°")
     assert np.degrees(moved) < 3.0, np.degrees(moved)
     assert "RECOVERING" not in log[log.find("SAFE_CMD"):], log  # no re-entry onto the same bridge

@@ -6,6 +6,8 @@ Shared by the in-process action server and the action process
 
 from __future__ import annotations
 
+import math
+
 from baxter_dac.errors import BaxterDacError
 from baxter_dac.goal import Tolerances
 from baxter_dac.joints import JOINT_NAMES
@@ -25,9 +27,11 @@ def goal_refusal(goal: object, limit: int, defaults: Tolerances) -> str | None:
     n = len(JOINT_NAMES)
     for i, p in enumerate(traj.points):  # bounded by the count above: the relayed message stays small
         for field in ("positions", "velocities", "accelerations", "effort"):
-            k = len(getattr(p, field))
-            if k not in (0, n):
-                return f"points[{i}].{field}: expected 0 or {n} values, got {k}"
+            values = getattr(p, field)
+            if len(values) not in (0, n):
+                return f"points[{i}].{field}: expected 0 or {n} values, got {len(values)}"
+            if not all(math.isfinite(v) for v in values):
+                return f"points[{i}].{field}: non-finite value"
     try:
         merged_tolerances(goal, defaults)
     except BaxterDacError as exc:
