@@ -111,18 +111,6 @@ class ExecutionMonitor:
         """Whether torque has been sent for less than :data:`ACTIVATION_WINDOW_S` since the last activation."""
         return 0 < self._count <= self._active
 
-    @staticmethod
-    def follows_command(qd: np.ndarray, tau_prev: np.ndarray, qd_ref: np.ndarray) -> bool:
-        """Whether the fastest joint (relative to its limit) moves the way its last command points.
-
-        That command must be at least half the joint's velocity limit read as rad/s, and the reference must ask
-        less than half of the limit: a velocity-mode robot running a torque law's numbers does that, an arm
-        falling against its torque does not.
-        """
-        j = int(np.argmax(np.abs(qd) / QD_LIMITS))
-        return bool(qd[j] * tau_prev[j] > 0 and abs(tau_prev[j]) >= 0.5 * QD_LIMITS[j]
-                    and abs(qd_ref[j]) <= RUNAWAY_REFERENCE_SHARE * QD_LIMITS[j])
-
     def reset(self) -> None:
         """Forget the window (the torque commands stopped: HOLD, IDLE; the next torque is an activation)."""
         self._count = 0

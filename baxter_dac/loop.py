@@ -520,7 +520,7 @@ class TrackingLoop:
 
     # ----- supervisor -----
     def _enter_hold(self, now: float, reason: str, tracking: bool, q: np.ndarray | None,
-                    velocity_fault: tuple | None = None) -> None:
+                    velocity_fault: bool = False) -> None:
         if tracking and self._exec_primed and "execution" not in self._inhibits:
             # a tracking fault in the first periods of a bridge's conversion: name that cause, no re-entry
             mon = self.execution
@@ -528,12 +528,12 @@ class TrackingLoop:
             text = ""
             if verdict.execution in (Execution.VELOCITY_LIKE, Execution.NO_RESPONSE):
                 text = verdict.text
-            elif (velocity_fault is not None and self._reentries == 0 and mon.in_activation_window
-                  and mon.follows_command(*velocity_fault)):
-                # a joint past its velocity limit, the way its command points, within 0.4 s of a trajectory's first
-                # activation: a torque law on a velocity-mode robot does that (1 kHz: 50–70 ms, its commands
-                # chattering so that no fit can tell), a torque-mode start (blended, from rest) does not; no
-                # automatic re-entry onto the same robot (a re-entry's runaway is left to the other checks)
+            elif velocity_fault and self._reentries == 0 and mon.in_activation_window:
+                # a joint past its velocity limit within 0.4 s of a trajectory's first activation: a torque law on a
+                # velocity-mode robot does that (1 kHz: 50–70 ms, its commands chattering so that no fit can tell),
+                # a torque-mode start (blended, from rest) does not; no automatic re-entry onto the same robot (a
+                # re-entry's runaway is left to the other checks). Bench: only the PID without the robot's gravity
+                # compensation, which diverges anyway, is held so (docs/safety.md)
                 text = ("commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (a joint "
                         "passed its velocity limit right after the torque commands began; baxter-dac check-robot "
                         "--probe tells for sure)")
@@ -709,7 +709,7 @@ class TrackingLoop:
         if (np.abs(qd) > cfg.velocity_limits).any():
             j = int(np.argmax(np.abs(qd) / cfg.velocity_limits))
             self._enter_hold(now, f"joint {j + 1} moves at {abs(qd[j]):.2f} rad/s (> {cfg.velocity_limits[j]:.2f})",
-                             tracking=True, q=q, velocity_fault=(qd, self._tau_prev, qd_r))
+                             tracking=True, q=q, velocity_fault=True)
             return self._hold_period(now, self._state, True)
         err = np.abs(q_r - q)
         if (err > cfg.path_tolerance).any():
