@@ -242,6 +242,7 @@ class TrackingLoop:
         self.traj_start = 0.0  # [s] clock time of the trajectory's t = 0
         self._pending: tuple[JointTrajectory, float] | None = None
         self._pending_internal = False  # set_trajectory(internal=True): the action server's own hold
+        self._first_activation = False  # torque since the trajectory's activation, with no HOLD yet
         self._state: tuple[np.ndarray, np.ndarray, float, float] | None = None  # q, qd, stamp, received (clock)
         self._used_stamp = -np.inf  # stamp of the state the law last used
         self._jump_v_min = 2.0 * float(config.velocity_limits.min())  # [rad/s] fast bound of _jumped
@@ -528,12 +529,12 @@ class TrackingLoop:
             text = ""
             if verdict.execution in (Execution.VELOCITY_LIKE, Execution.NO_RESPONSE):
                 text = verdict.text
-            elif velocity_fault and self._reentries == 0 and mon.in_activation_window:
+            elif velocity_fault and self._first_activation and mon.in_activation_window:
                 # a joint past its velocity limit within 0.4 s of a trajectory's first activation: a torque law on a
                 # velocity-mode robot does that (1 kHz: 50–70 ms, its commands chattering so that no fit can tell),
                 # a torque-mode start (blended, from rest) does not; no automatic re-entry onto the same robot (a
-                # re-entry's runaway is left to the other checks). Bench: only the PID without the robot's gravity
-                # compensation, which diverges anyway, is held so (docs/safety.md)
+                # re-entry's runaway is left to the other checks: a starved loop after a flood can trip it).
+                # Bench: only the PID without the robot's gravity compensation, diverging anyway, is held so.
                 text = ("commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (a joint "
                         "passed its velocity limit right after the torque commands began; baxter-dac check-robot "
                         "--probe tells for sure)")
@@ -542,6 +543,7 @@ class TrackingLoop:
                 self._inhibit = next(iter(self._inhibits.values()))
                 reason = f"{text} [{reason}]"
                 tracking = False
+        self._first_activation = False  # later activations are re-entries (any HOLD since the trajectory began)
         if tracking:
             self._reentries += 1
         self.mode = Mode.HOLD
@@ -605,6 +607,7 @@ class TrackingLoop:
         self.traj, self.traj_start = traj, start
         if not self._pending_internal:  # a hold the action server set keeps the count of re-entries
             self._reentries = 0
+            self._first_activation = self.mode != Mode.HOLD
         if self.mode == Mode.HOLD:
             return  # a new trajectory during a fault: entered through the HOLD exit (hold time, fresh state)
         self._start_tracking(q, qd, now, blend_always=False)
