@@ -4,7 +4,7 @@ BIN := $(VENV)/bin
 SCENARIO ?=
 OUT ?= runs/demo
 
-.PHONY: setup demo simulate test test-fast lint clean
+.PHONY: setup demo simulate test test-fast lint mutation clean
 
 setup:
 	@bash scripts/setup.sh
@@ -22,8 +22,15 @@ test: setup
 test-fast: setup
 	$(BIN)/python -m pytest -m "not process"
 
+# Mutation testing of the safety core (setup.cfg [mutmut]; not in CI: see docs/mutation.md for how long it takes).
+# MUTANTS narrows the run to mutant name patterns, e.g. MUTANTS='baxter_dac.gain_policy*'.
+MUTANTS ?=
+mutation: setup
+	@start=$$(date +%s); $(BIN)/mutmut run --max-children 2 $(MUTANTS) && \
+	$(BIN)/python scripts/mutation_summary.py docs/mutation.md --seconds $$(( $$(date +%s) - start ))
+
 lint: setup
 	$(BIN)/ruff check .
 
 clean:
-	rm -rf runs build install log .pytest_cache
+	rm -rf runs build install log .pytest_cache mutants

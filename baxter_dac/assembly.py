@@ -25,10 +25,11 @@ from baxter_dac.controllers.ctc import ComputedTorqueController
 from baxter_dac.controllers.dac import DecentralizedAdaptiveController
 from baxter_dac.controllers.pid import PidController
 from baxter_dac.controllers.tde import TimeDelayEstimationController, default_mbar
-from baxter_dac.errors import ConfigError
 from baxter_dac.params import CONTROLLER_TYPES
-from baxter_dac.paths import find_config
 from baxter_dac.scenario import Scenario
+from baxter_model.errors import ConfigError
+from baxter_model.paths import find_config
+from baxter_model.pinocchio_model import ArmModel
 
 #: Tuned variants: name -> (base controller kind, gains-file stem; ``_100hz``/``_1khz`` is appended).
 TUNED_VARIANTS = {
@@ -50,10 +51,8 @@ def start_posture(scenario: Scenario) -> np.ndarray:
     return traj.sample(traj.start_time)[0]
 
 
-def nominal_model(scenario: Scenario):  # noqa: ANN201 - baxter_sim.model.ArmModel
+def nominal_model(scenario: Scenario):  # noqa: ANN201 - baxter_model.pinocchio_model.ArmModel
     """The robot's nominal model (no payload) from the scenario's model options."""
-    from baxter_sim.model import ArmModel
-
     return ArmModel(scenario.model_options(payload=False))
 
 
@@ -87,8 +86,6 @@ def ctc_from_scenario(scenario: Scenario, model: str = "exact") -> ComputedTorqu
     (the tuned decentralized-comparison CTC with integral action). Always g_robot = the nominal
     model, subtracted when ``gravity_compensation``.
     """
-    from baxter_sim.model import ArmModel
-
     nominal = nominal_model(scenario)
     if model == "exact":
         ctrl_model = ArmModel(scenario.model_options(payload=True))

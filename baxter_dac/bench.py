@@ -37,15 +37,18 @@ from pathlib import Path
 
 import numpy as np
 
+from baxter_dac.assembly import ALL_KINDS, make_controller
 from baxter_dac.claims import NOMINAL, _fmt, claims, claims_table_md
-from baxter_dac.errors import ConfigError
 from baxter_dac.executors import map_tasks
+from baxter_dac.metrics import compute_metrics
+from baxter_dac.scenario import Scenario
+from baxter_dac.simulate import run_episode
+from baxter_model.errors import ConfigError
+from baxter_model.paths import config_dir, find_config
 
 
 def controller_types() -> tuple[str, ...]:
     """All controller kinds of :func:`baxter_dac.assembly.make_controller` (tuned variants included)."""
-    from baxter_dac.assembly import ALL_KINDS
-
     return tuple(ALL_KINDS)
 
 
@@ -65,8 +68,6 @@ def scenario_set(path: str | Path) -> str:
 
 def default_scenarios() -> list[Path]:
     """Every ``config/bench_*.yaml``, then the tuner's training set and the held-out set, each sorted by name."""
-    from baxter_dac.paths import config_dir
-
     d = config_dir()
     return [*sorted(d.glob("bench_*.yaml")), *sorted(d.glob("tune_train_*.yaml")), *sorted(d.glob("heldout_*.yaml"))]
 
@@ -78,8 +79,6 @@ def resolve_scenario(name: str | Path) -> Path:
         ConfigError: if no such file exists.
 
     """
-    from baxter_dac.paths import find_config
-
     text = str(name)
     candidates = [text]
     if not text.endswith((".yaml", ".yml")):
@@ -121,11 +120,6 @@ def run_cell(controller: str, scenario_file: str) -> dict:
         a failure inside the run; the cell then counts as diverged).
 
     """
-    from baxter_dac.assembly import make_controller
-    from baxter_dac.metrics import compute_metrics
-    from baxter_dac.scenario import Scenario
-    from baxter_dac.simulate import run_episode
-
     t0 = time.perf_counter()
     scenario = Scenario.load(scenario_file)
     cell = {"scenario": scenario.name, "scenario_file": Path(scenario_file).name, "controller": controller,
@@ -148,10 +142,6 @@ def run_cell(controller: str, scenario_file: str) -> dict:
 # ----------------------------------------------------------------------------- timing pass
 def record_inputs(scenario_file: str = NOMINAL) -> tuple[np.ndarray, ...]:
     """(q, q̇, q_r, q̇_r, q̈_r), each (K, 7), of a DAC closed-loop run on ``scenario_file``, and dt [s]."""
-    from baxter_dac.assembly import make_controller
-    from baxter_dac.scenario import Scenario
-    from baxter_dac.simulate import run_episode
-
     scenario = Scenario.load(resolve_scenario(scenario_file))
     log = run_episode(scenario, controller=make_controller("dac", scenario))
     return log.q, log.qd, log.q_r, log.qd_r, log.qdd_r, scenario.control_dt
@@ -170,9 +160,6 @@ def time_controllers(controllers: Sequence[str], scenario_file: str = NOMINAL, r
         ``ratio_to_dac`` = median / the DAC's median.
 
     """
-    from baxter_dac.assembly import make_controller
-    from baxter_dac.scenario import Scenario
-
     kinds = list(dict.fromkeys(["dac", *controllers]))
     path = resolve_scenario(scenario_file)
     scenario = Scenario.load(path)
@@ -435,8 +422,6 @@ def update_readme(readme: Path, md: str) -> None:
         ConfigError: if the markers are missing.
 
     """
-    from baxter_dac.errors import ConfigError
-
     text = readme.read_text()
     if BEGIN_MARK not in text or END_MARK not in text:
         raise ConfigError(f"{readme}: no {BEGIN_MARK} ... {END_MARK} section to update")

@@ -10,8 +10,20 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from baxter_dac.errors import BaxterDacError
+from baxter_dac.bench import add_subparser
+from baxter_dac.metrics import claims_table, compute_metrics, expected_samples
 from baxter_dac.params import CONTROLLER_TYPES
+from baxter_dac.plots import write_figures
+from baxter_dac.recording.mcap_io import recover
+from baxter_dac.replay import replay
+from baxter_dac.report import report
+from baxter_dac.ros.preflight_node import check_robot
+from baxter_dac.runner import run_demo
+from baxter_dac.scenario import Scenario
+from baxter_dac.simulate import run_episode
+from baxter_dac.trajectory import JointTrajectory
+from baxter_dac.tune import add_subparser as add_tune
+from baxter_model.errors import BaxterDacError
 
 
 def _default_out() -> Path:
@@ -51,9 +63,6 @@ def _write_whole(path: Path, text: str) -> None:
 def _write_results(log: object, scenario: object, out: Path, source: str, figures: bool,
                    expected: int | None = None) -> None:
     """metrics.json, the Figs. 3-8 PNGs and the claims table of one run (simulate and demo alike)."""
-    from baxter_dac.metrics import claims_table, compute_metrics
-    from baxter_dac.plots import write_figures
-
     metrics = compute_metrics(log, scenario["controller.torque_limits"], expected)
     metrics["scenario"] = scenario.to_dict()
     metrics["source"] = source
@@ -66,13 +75,8 @@ def _write_results(log: object, scenario: object, out: Path, source: str, figure
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run a scenario offline (MuJoCo + controller in-process), write metrics.json and figures."""
-    from baxter_dac.scenario import Scenario
-    from baxter_dac.simulate import run_episode
-
     scenario = Scenario.load(args.scenario, _overrides(args))
     if args.trajectory:
-        from baxter_dac.trajectory import JointTrajectory
-
         JointTrajectory.from_yaml(args.trajectory)  # fail early with the file's own message
     out = Path(args.out) if args.out else _default_out()
     out.mkdir(parents=True, exist_ok=True)
@@ -82,16 +86,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the scenario as separate ROS 2 processes over DDS; print and write the same metrics."""
-    from baxter_dac.metrics import expected_samples
-    from baxter_dac.runner import run_demo
-    from baxter_dac.scenario import Scenario
-
     scenario = Scenario.load(args.scenario, _overrides(args))
     out = Path(args.out) if args.out else _default_out()
     out.mkdir(parents=True, exist_ok=True)
     print(f"demo: {scenario.name} over ROS 2 ({args.mode}), output in {out}/")
     try:
-        log, data = run_demo(scenario, args.mode, out, record=not args.no_record)
+        log, data = run_demo(scenario, args.mode, out, record=not args.no_record, live_view_port=args.live_view,
+                             arm=not args.no_arm)
     except KeyboardInterrupt:
         print("\ninterrupted: all nodes stopped" + (
             f"; the recording so far is in {out / 'run.mcap'}" if (out / "run.mcap").exists() else ""))
@@ -111,7 +112,6 @@ def cmd_check_robot(args: argparse.Namespace) -> int:
     # Localhost discovery unless the user chose otherwise (the bridge runs on this PC: docs/real_robot.md); the
     # domain stays the user's (the robot's bridge is on it), so it is not made private as the demo's is.
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    from baxter_dac.ros.preflight_node import check_robot
 
     print(f"check-robot: ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0 (unset)')}, discovery "
           f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}", flush=True)
@@ -122,8 +122,6 @@ def cmd_check_robot(args: argparse.Namespace) -> int:
 
 def cmd_report(args: argparse.Namespace) -> int:
     """Metrics, tables and figures from one or several recordings."""
-    from baxter_dac.report import report
-
     out = Path(args.out) if args.out else Path(args.runs[0]).parent / "report"
     report(args.runs, out, figures=not args.no_figures)
     print(f"wrote {out}/")
@@ -132,8 +130,6 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     """Publish a recording back onto its topics with the original timing."""
-    from baxter_dac.replay import replay
-
     return replay(args.run, rate=args.rate, topics=args.topics, loop=args.loop, start_offset=args.start_offset,
                   wait_for_subscribers=args.wait_for_subscribers, include_commands=args.include_commands)
 
@@ -141,8 +137,6 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_recover(args: argparse.Namespace) -> int:
     """Rewrite a recording cut short by a crash into a complete, indexed MCAP file."""
     from pathlib import Path
-
-    from baxter_dac.recording.mcap_io import recover
 
     if Path(args.dst).exists() and not args.force:
         raise BaxterDacError(f"{args.dst} already exists (--force to replace it)")
@@ -178,6 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lockstep: sim time advances per command (reproduces simulate); realtime: wall clock")
     p.add_argument("--out", help="output directory (default ./runs/<timestamp>/)")
     p.add_argument("--no-record", action="store_true", help="do not record DIR/run.mcap")
+    p.add_argument("--no-arm", action="store_true",
+                   help="no /robot_description, /tf, /tf_static (no 3D arm in a viewer; a lighter recording)")
+    p.add_argument("--live-view", type=int, nargs="?", const=8765, metavar="PORT",
+                   help="serve the run live to Foxglove on ws://127.0.0.1:PORT (default 8765; no ROS install needed)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=cmd_demo)
 
@@ -210,9 +208,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dst", help="the repaired file to write")
     p.add_argument("--force", action="store_true", help="overwrite dst")
     p.set_defaults(func=cmd_recover)
-
-    from baxter_dac.bench import add_subparser
-    from baxter_dac.tune import add_subparser as add_tune
 
     add_subparser(sub)
     add_tune(sub)

@@ -37,7 +37,7 @@ import enum
 
 import numpy as np
 
-from baxter_dac.joints import N_JOINTS, QD_LIMITS
+from baxter_model.joints import N_JOINTS, QD_LIMITS
 
 WINDOW_S = 0.25  # [s] of torque periods judged at most
 MIN_WINDOW_S = 0.02  # [s] of torque periods judged at least (5 periods at least; at 1 kHz a conversion trips the

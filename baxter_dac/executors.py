@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
-from baxter_dac.errors import ConfigError
+from baxter_model.errors import ConfigError
 
 
 def _call(fn: Callable, args: tuple) -> object:

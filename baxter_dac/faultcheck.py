@@ -13,8 +13,8 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from baxter_dac.joints import JOINT_NAMES, TORQUE_LIMITS
 from baxter_dac.scenario import Scenario
+from baxter_model.joints import JOINT_NAMES, TORQUE_LIMITS
 
 
 def _read(path: Path) -> dict[str, list]:

@@ -86,6 +86,12 @@ class GainPolicy:
         self.interval_s = float(interval_s)
         self._last_accept = -np.inf  # [s] time of the last accepted change
 
+    @classmethod
+    def of(cls, start_gains: object, factor: float, interval_s: float) -> GainPolicy:
+        """The policy around a law's start gains (a dataclass; None or another object: no gains to change)."""
+        ref = dataclasses.asdict(start_gains) if dataclasses.is_dataclass(start_gains) else {}
+        return cls(ref, factor, interval_s)
+
     def judge(self, current: Mapping[str, np.ndarray], new: Mapping[str, np.ndarray], now: float) -> GainVerdict:
         """Judge changing the gains in ``new`` (the others stay) at time ``now`` [s]; nothing is changed.
 

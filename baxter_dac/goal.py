@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from baxter_dac.errors import TrajectoryError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS
+from baxter_model.errors import TrajectoryError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS
 
 
 class GoalStatus(enum.Enum):
@@ -53,6 +53,14 @@ class Tolerances:
     goal_position: np.ndarray = dataclasses.field(default_factory=lambda: np.full(N_JOINTS, 0.01))
     goal_velocity: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(N_JOINTS))
     goal_time_s: float = 0.0
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, object]) -> Tolerances:
+        """The default tolerances of the ``action.*`` parameters (goal velocity: stopped_velocity_tolerance)."""
+        return cls(path_position=np.asarray(values["action.path_tolerance"], dtype=float),
+                   goal_position=np.asarray(values["action.goal_tolerance"], dtype=float),
+                   goal_velocity=np.full(N_JOINTS, float(values["action.stopped_velocity_tolerance"])),
+                   goal_time_s=float(values["action.goal_time_s"]))
 
     def merged(self, path: Iterable[tuple[str, float, float]], goal: Iterable[tuple[str, float, float]],
                goal_time_s: float) -> Tolerances:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from baxter_dac.errors import TrajectoryError
-from baxter_dac.joints import Q_LOWER, Q_UPPER, joint_vector
+from baxter_model.errors import TrajectoryError
+from baxter_model.joints import Q_LOWER, Q_UPPER, joint_vector
 
 
 def rotation_error(r_target: np.ndarray, r: np.ndarray) -> np.ndarray:

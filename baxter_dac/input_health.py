@@ -151,3 +151,40 @@ class StarvationMonitor:
             return None
         return (f"every joint state rejected: {self._last_reason} ({self._rejected} states in "
                 f"{now - self._since:.0f} s, none accepted)")
+
+
+class SimClock:
+    """The loop's time with ``use_sim_time``: the newer of rclpy's ROS clock and this node's own /clock reader.
+
+    rclpy's time source sets the ROS clock from a best-effort reader in a callback of its own: a /clock
+    sample lost under load is not repaired, and that callback can run after the states queued beside it,
+    which makes real states look ahead of the clock. The node therefore also reads /clock itself (reliable,
+    depth 1, taken right before a stamp is judged) and the newer of the two is the time: a best-effort
+    /clock publisher never matches that reader, and with a reliable source that stopped beside a
+    best-effort one that went on, the own reader alone would freeze the loop. Every sample of the own
+    reader is judged by a :class:`ClockMonitor` first.
+    """
+
+    def __init__(self, monitor: ClockMonitor) -> None:
+        """No sample taken yet."""
+        self.monitor = monitor
+        self.own_s: float | None = None  # [s] newest usable sample of the own reader
+
+    def take(self, sec: int, nanosec: int) -> ClockJudgement:
+        """Judge one sample of the own reader; a usable one becomes the newest."""
+        judged = self.monitor.judge(sec, nanosec)
+        if judged.usable:
+            self.own_s = judged.t_s
+        return judged
+
+    def now(self, ros_now: float) -> float:
+        """[s] the time: the newer of ``ros_now`` (rclpy's clock) and the own reader's newest sample."""
+        return ros_now if self.own_s is None else max(self.own_s, ros_now)
+
+    def waiting_for_first(self, now: float) -> bool:
+        """No /clock sample yet and the clock at 0 or before: nothing can be anchored to it yet.
+
+        A trajectory taken now would be anchored at t = 0 and skipped when the clock then starts at
+        100 s. A /clock at 0 (lockstep's start) is a clock once a sample came.
+        """
+        return self.own_s is None and now <= 0.0

@@ -43,11 +43,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from baxter_dac import params as P
 from baxter_dac.controllers.base import Controller
-from baxter_dac.errors import BaxterDacError, ConfigError, TrajectoryError
 from baxter_dac.execution_monitor import Execution, ExecutionMonitor
-from baxter_dac.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, per_joint
 from baxter_dac.trajectory import JointTrajectory, _quintic_coeffs
+from baxter_model.errors import BaxterDacError, ConfigError, TrajectoryError
+from baxter_model.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, per_joint
+from baxter_model.paramspec import ParamSpec
 
 
 class Mode(enum.Enum):
@@ -61,6 +63,19 @@ class Mode(enum.Enum):
 
 TORQUE = "torque"
 POSITION = "position"
+
+
+def _spec(field: str) -> ParamSpec | None:
+    """The declaration of a LoopConfig field (``supervisor.<field>``, or the node's ``state_timeout_s``)."""
+    return P.ALL_PARAMS.get(f"supervisor.{field}") or P.NODE_PARAMS.get(field)
+
+
+def _default(name: str) -> object:
+    """A dataclass default taken from the parameter's declaration (arrays as a fresh (7,) array each)."""
+    spec = P.ALL_PARAMS.get(name) or P.NODE_PARAMS[name]
+    if spec.type == "float[]":
+        return dataclasses.field(default_factory=lambda: np.asarray(spec.default, dtype=float))
+    return spec.default
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,51 +115,42 @@ class LoopConfig:
     """
 
     dt: float
-    state_timeout_s: float = 0.05
-    gap_s: float = 0.1
-    future_tolerance_s: float = 0.02
-    path_tolerance: np.ndarray = dataclasses.field(default_factory=lambda: np.full(N_JOINTS, 0.2))
+    state_timeout_s: float = _default("state_timeout_s")
+    gap_s: float = _default("supervisor.gap_s")
+    future_tolerance_s: float = _default("supervisor.future_tolerance_s")
+    path_tolerance: np.ndarray = _default("supervisor.path_tolerance")
     velocity_limits: np.ndarray = dataclasses.field(default_factory=lambda: QD_LIMITS.copy())
-    saturation_timeout_s: float = 0.5
-    torque_rate_limit: np.ndarray = dataclasses.field(
-        default_factory=lambda: np.array([100.0, 100.0, 100.0, 100.0, 30.0, 30.0, 30.0]))
-    settle_time_s: float = 1.0
-    blend_speed_fraction: float = 0.25
-    blend_threshold_rad: float = 0.01
-    hold_time_s: float = 0.5
-    max_reentries: int = 3
-    max_start_delay_s: float = 60.0
-    jump_tolerance_rad: float = 0.05
-    jump_confirm_states: int = 3
-    min_step_rate_hz: float = 60.0
-    rate_window_s: float = 0.5
-    check_torque_execution: bool = True
+    saturation_timeout_s: float = _default("supervisor.saturation_timeout_s")
+    torque_rate_limit: np.ndarray = _default("supervisor.torque_rate_limit")
+    settle_time_s: float = _default("supervisor.settle_time_s")
+    blend_speed_fraction: float = _default("supervisor.blend_speed_fraction")
+    blend_threshold_rad: float = _default("supervisor.blend_threshold_rad")
+    hold_time_s: float = _default("supervisor.hold_time_s")
+    max_reentries: int = _default("supervisor.max_reentries")
+    max_start_delay_s: float = _default("supervisor.max_start_delay_s")
+    jump_tolerance_rad: float = _default("supervisor.jump_tolerance_rad")
+    jump_confirm_states: int = _default("supervisor.jump_confirm_states")
+    min_step_rate_hz: float = _default("supervisor.min_step_rate_hz")
+    rate_window_s: float = _default("supervisor.rate_window_s")
+    check_torque_execution: bool = _default("supervisor.check_torque_execution")
 
     def __post_init__(self) -> None:
-        """Check every value (positive times, 7 positive per-joint bounds)."""
-        for name in ("dt", "state_timeout_s", "gap_s", "future_tolerance_s", "saturation_timeout_s",
-                     "settle_time_s", "blend_speed_fraction", "hold_time_s", "max_start_delay_s",
-                     "jump_tolerance_rad", "rate_window_s"):
-            v = float(getattr(self, name))
-            if not np.isfinite(v) or v <= 0:
-                raise ConfigError(f"{name}: expected a finite value > 0, got {v}")
-            object.__setattr__(self, name, v)
-        for name in ("path_tolerance", "velocity_limits", "torque_rate_limit"):
-            arr = per_joint(getattr(self, name), name)
-            if np.any(arr <= 0):
-                raise ConfigError(f"{name}: expected 7 values > 0, got {arr.tolist()}")
-            object.__setattr__(self, name, arr)
-        if not np.isfinite(float(self.min_step_rate_hz)) or float(self.min_step_rate_hz) < 0:
-            raise ConfigError(f"min_step_rate_hz: expected a finite value >= 0, got {self.min_step_rate_hz}")
-        object.__setattr__(self, "min_step_rate_hz", float(self.min_step_rate_hz))
-        if self.blend_threshold_rad < 0:
-            raise ConfigError(f"blend_threshold_rad: expected >= 0, got {self.blend_threshold_rad}")
-        if int(self.max_reentries) < 0:
-            raise ConfigError(f"max_reentries: expected >= 0, got {self.max_reentries}")
-        object.__setattr__(self, "max_reentries", int(self.max_reentries))
-        if int(self.jump_confirm_states) < 1:
-            raise ConfigError(f"jump_confirm_states: expected >= 1, got {self.jump_confirm_states}")
-        object.__setattr__(self, "jump_confirm_states", int(self.jump_confirm_states))
+        """Check every value against its parameter's declaration (type, range, 7 per-joint values)."""
+        dt = float(self.dt)
+        if not np.isfinite(dt) or dt <= 0:
+            raise ConfigError(f"dt: expected a finite value > 0, got {dt}")
+        object.__setattr__(self, "dt", dt)
+        for f in dataclasses.fields(self):
+            spec = _spec(f.name)
+            if spec is None:
+                continue
+            value = getattr(self, f.name)
+            checked = spec.check(value.tolist() if isinstance(value, np.ndarray) else value)
+            object.__setattr__(self, f.name, np.asarray(checked, dtype=float) if spec.type == "float[]" else checked)
+        arr = per_joint(self.velocity_limits, "velocity_limits")
+        if np.any(arr <= 0):
+            raise ConfigError(f"velocity_limits: expected 7 values > 0, got {arr.tolist()}")
+        object.__setattr__(self, "velocity_limits", arr)
 
     @classmethod
     def from_values(cls, values: Mapping[str, object]) -> LoopConfig:
@@ -155,7 +161,7 @@ class LoopConfig:
         s.pop("gain_change_interval_s", None)
         factor = float(s.pop("velocity_limit_factor", 1.0))
         return cls(dt=1.0 / float(values["control_rate_hz"]),
-                   state_timeout_s=float(values.get("state_timeout_s", 0.05)),
+                   state_timeout_s=float(values.get("state_timeout_s", _default("state_timeout_s"))),
                    velocity_limits=QD_LIMITS * factor, **s)
 
 
@@ -213,6 +219,40 @@ class _Blend:
         od = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
         odd = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
         return o, od, odd
+
+
+class StateVerdict(enum.Enum):
+    """What :meth:`TrackingLoop.offer_state` decided about one measured state (value: the reason's name)."""
+
+    ACCEPTED = "accepted"
+    REPEAT = "repeat"  # the state already held (a re-send): not new, not an error
+    NEGATIVE_STAMP = "negative stamp"
+    AHEAD = "stamp ahead of the clock"
+    CONFLICT = "same stamp, other values"
+    OLDER = "stamp older than the last state"
+    JUMP = "position jump"
+
+
+@dataclasses.dataclass(frozen=True)
+class StateOffer:
+    """The verdict on one state and, for a rejection, the line that says why."""
+
+    verdict: StateVerdict
+    text: str = ""
+
+    @property
+    def accepted(self) -> bool:
+        """A new state, taken."""
+        return self.verdict is StateVerdict.ACCEPTED
+
+    @property
+    def rejected(self) -> bool:
+        """Refused (neither new nor a repeat): the caller counts and logs it."""
+        return self.verdict is not StateVerdict.ACCEPTED and self.verdict is not StateVerdict.REPEAT
+
+
+_ACCEPTED = StateOffer(StateVerdict.ACCEPTED)
+_REPEAT = StateOffer(StateVerdict.REPEAT)
 
 
 class TrackingLoop:
@@ -279,7 +319,7 @@ class TrackingLoop:
                           else None)
         self._exec_primed = False  # the previous period sent a torque (its response can be judged)
         # The states are validated where they are converted (finite (7,) float64): the law's fast path.
-        self._step = getattr(controller, "step_unchecked", controller.step)
+        self._step = controller.law if controller.checks_output_finite else controller.step
 
     def set_inhibit(self, reason: str | None, now: float, source: str = "robot") -> None:
         """Hold while ``reason`` is set for ``source``; None lifts that source's inhibit.
@@ -399,7 +439,7 @@ class TrackingLoop:
             self._pending = (self._pending[0], now)
 
     # ----- inputs -----
-    def offer_state(self, q: np.ndarray, qd: np.ndarray, stamp: float, now: float) -> str | None:
+    def offer_state(self, q: np.ndarray, qd: np.ndarray, stamp: float, now: float) -> StateOffer:
         """Offer a measured state (already validated: 7 finite, plausible values each).
 
         Args:
@@ -410,29 +450,30 @@ class TrackingLoop:
             now: [s] the loop's clock at receipt.
 
         Returns:
-            None when accepted as a new state, ``"repeat"`` for the state already held, else the
-            reason of the rejection (the caller counts and logs it).
+            The typed verdict: ``ACCEPTED`` (a new state), ``REPEAT`` (the state already held) or the
+            reason of the rejection with its text (the caller counts and logs it).
 
         """
         self._observe_clock(now)
         if stamp < 0.0:
-            return f"stamp {stamp:.3f} s is negative"
+            return StateOffer(StateVerdict.NEGATIVE_STAMP, f"stamp {stamp:.3f} s is negative")
         ahead = stamp - now
         if ahead > self.cfg.future_tolerance_s:
-            return (f"stamp {stamp:.3f} s is {ahead:.3f} s ahead of the clock "
-                    f"(> {self.cfg.future_tolerance_s:g} s)")
+            return StateOffer(StateVerdict.AHEAD, f"stamp {stamp:.3f} s is {ahead:.3f} s ahead of the clock "
+                                                  f"(> {self.cfg.future_tolerance_s:g} s)")
         if self._state is not None:
             last = self._state[2]
             if stamp == last:
                 if np.array_equal(q, self._state[0]) and np.array_equal(qd, self._state[1]):
-                    return "repeat"
+                    return _REPEAT
                 # Which of the two is the robot's cannot be told: the first stays, the conflict is reported.
-                return (f"stamp {stamp:.3f} s repeats the last state's with other values "
-                        "(two publishers of the joint states?)")
+                return StateOffer(StateVerdict.CONFLICT, f"stamp {stamp:.3f} s repeats the last state's with "
+                                  "other values (two publishers of the joint states?)")
             if stamp < last:
                 stale = now - self._state[3] > self.cfg.state_timeout_s
                 if not stale:
-                    return f"stamp {stamp:.3f} s is older than the last accepted state ({last:.3f} s)"
+                    return StateOffer(StateVerdict.OLDER,
+                                      f"stamp {stamp:.3f} s is older than the last accepted state ({last:.3f} s)")
                 # Re-acquisition: the old sequence has ended (nothing valid for a while); start a new one.
                 self._event("warning", f"joint states restart at stamp {stamp:.3f} s (last was {last:.3f} s): "
                                        "treated as a new robot session")
@@ -444,12 +485,12 @@ class TrackingLoop:
             elif self._jumped(q, self._state[0], stamp - last):
                 reason = self._confirm_jump(q, stamp, now)
                 if reason is not None:
-                    return reason
+                    return StateOffer(StateVerdict.JUMP, reason)
         self._jump = None
         self._state = (q, qd, stamp, now)
         if self.mode == Mode.HOLD and self._hold_q is None:
             self._hold_q = q.copy()
-        return None
+        return _ACCEPTED
 
     def _jumped(self, q: np.ndarray, q_ref: np.ndarray, span: float) -> bool:
         """True when ``q`` is farther from ``q_ref`` than the arm can move in ``span`` [s] of stamps."""
@@ -754,32 +795,3 @@ class TrackingLoop:
         self._last_step_now = now
         self.counts["steps"] += 1
         return Output(TORQUE, tau, self.mode, True, stamp, q_r, qd_r, qdd_r, saturated)
-
-
-def check_gain_change(old: Mapping[str, np.ndarray], new: Mapping[str, np.ndarray], factor: float) -> None:
-    """Refuse a run-time gain change by more than ``factor`` (or 1/factor) on any element.
-
-    Elements that are 0 may only stay 0 (a ratio from 0 is unbounded). Initial values (``*_0``, ``f0``)
-    are checked too: the law's signals are initial value + rate·integral, so a new initial value acts in
-    the next period (a k1(0) of 1e12 set at run time put every joint at its torque limit). Not checked:
-    the σ-modification rates (``sigma_*``) and projection bounds (``*_max``), which can only make the law
-    more conservative.
-
-    Raises:
-        ConfigError: naming the first gain and joint beyond the factor.
-
-    """
-    for name, new_v in new.items():
-        if name.endswith("_max") or name.startswith("sigma_") or name not in old:
-            continue  # leakage and bounds only make the law safer
-        a = np.asarray(old[name], dtype=float)
-        b = np.asarray(new_v, dtype=float)
-        for j in range(min(a.size, b.size)):
-            if a[j] == 0.0:
-                ok = b[j] == 0.0
-            else:
-                ratio = b[j] / a[j]
-                ok = (1.0 / factor) <= ratio <= factor
-            if not ok:
-                raise ConfigError(f"{name}[{j}]: change from {a[j]:g} to {b[j]:g} exceeds the factor {factor:g} "
-                                  "allowed per set (supervisor.max_gain_change); change it in steps")

@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from baxter_dac.joints import JOINT_NAMES, TORQUE_LIMITS
+from baxter_model.joints import JOINT_NAMES, TORQUE_LIMITS
 
 #: Paper claims checked by the printed table (Sec. 4): error bound after the settling time.
 PAPER_ERROR_BOUND_DEG = 1.5

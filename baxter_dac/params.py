@@ -1,115 +1,36 @@
 """One declaration per parameter: name, type, default, unit, range, description.
 
 The same :class:`ParamSpec` tables serve the ROS nodes (declared with a
-``ParameterDescriptor`` by :func:`baxter_dac.ros.params.declare`) and the
+``ParameterDescriptor`` by :func:`baxter_model.ros.params.declare`) and the
 offline simulator (resolved from the same ``config/*.yaml`` ROS parameter
 files by :func:`resolve`). Per-joint arrays are checked for length 7.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Iterable, Mapping
-from pathlib import Path
 
-import yaml
-
+from baxter_dac.controllers import defaults as D
 from baxter_dac.controllers.dac import BOUND_OFF, GAIN_NAMES, INITIAL_NAMES, TABLE2
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS
+from baxter_model.joints import N_JOINTS
+from baxter_model.paramspec import ParamSpec, flatten, per_joint, read_param_file
+from baxter_model.paramspec import defaults as _defaults
+from baxter_model.paramspec import resolve as _resolve
+from baxter_sim.params import (
+    COMMAND_TIMEOUT_RANGE_S,
+    CONTROL_RATE,
+    SIM_NODE_PARAMS,
+    SIM_PARAMS,
+    TORQUE_LIMITS_PARAM,
+)
 
 #: Names of :data:`baxter_dac.pick_and_place.MOTIONS` (kept here: imports nothing heavy; tested to agree).
 MOTION_NAMES = ("pick_place_wide", "pick_place_compact", "sweep_train", "heldout_reach", "heldout_weave")
-
-_TYPES = ("bool", "int", "float", "str", "float[]", "str[]")
 
 #: Control laws of :func:`baxter_dac.assembly.make_controller` (kept here: imports nothing heavy).
 #: ``ctc``: exact model with payload (oracle); ``ctc_model_error``: +20 % links, no payload;
 #: ``ctc_nominal``: nominal model, no payload (with ``ctc.ki``: CTC with integral action).
 CONTROLLER_TYPES = ("dac", "pid", "ctc", "ctc_model_error", "ctc_nominal", "tde", "acp")
-
-
-@dataclasses.dataclass(frozen=True)
-class ParamSpec:
-    """Declaration of one parameter.
-
-    Attributes:
-        name: dotted ROS parameter name, e.g. ``dac.delta``.
-        type: one of ``bool int float str float[] str[]``.
-        default: default value (a list for arrays).
-        unit: physical unit ("" if none).
-        description: one line for humans (shown by ``ros2 param describe``).
-        min: inclusive lower bound for numbers / array elements (None: none).
-        max: inclusive upper bound (None: none).
-        length: required array length (7 for per-joint arrays, None: any).
-        choices: allowed strings (None: any).
-        read_only: cannot change after start (ROS ``read_only``).
-
-    """
-
-    name: str
-    type: str
-    default: object
-    unit: str
-    description: str
-    min: float | None = None
-    max: float | None = None
-    length: int | None = None
-    choices: tuple[str, ...] | None = None
-    read_only: bool = False
-
-    def check(self, value: object) -> object:
-        """Return ``value`` converted to this parameter's type, or raise ConfigError naming it."""
-        n = self.name
-        if self.type == "bool":
-            if not isinstance(value, bool):
-                raise ConfigError(f"{n}: expected true/false, got {value!r}")
-            return value
-        if self.type in ("int", "float"):
-            return self._number(value, n)
-        if self.type == "str":
-            if not isinstance(value, str):
-                raise ConfigError(f"{n}: expected a string, got {value!r}")
-            if self.choices is not None and value not in self.choices:
-                raise ConfigError(f"{n}: expected one of {list(self.choices)}, got {value!r}")
-            return value
-        if not isinstance(value, list | tuple):
-            raise ConfigError(f"{n}: expected a list, got {value!r}")
-        if self.length is not None and len(value) != self.length:
-            what = "joint values" if self.length == N_JOINTS else "values"
-            raise ConfigError(f"{n}: expected {self.length} {what}, got {len(value)}")
-        if self.type == "str[]":
-            if not all(isinstance(v, str) for v in value):
-                raise ConfigError(f"{n}: expected strings")
-            return list(value)
-        return [self._number(v, f"{n}[{i}]") for i, v in enumerate(value)]
-
-    def _number(self, value: object, n: str) -> float | int:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{n}: expected a number, got {value!r}")
-        if self.type == "int":
-            if isinstance(value, float) and not value.is_integer():
-                raise ConfigError(f"{n}: expected an integer, got {value!r}")
-            value = int(value)
-        else:
-            value = float(value)
-            if not math.isfinite(value):
-                raise ConfigError(f"{n}: expected a finite number, got {value!r}")
-        if self.min is not None and value < self.min:
-            raise ConfigError(f"{n}: {value} is below the minimum {self.min} {self.unit}".rstrip())
-        if self.max is not None and value > self.max:
-            raise ConfigError(f"{n}: {value} is above the maximum {self.max} {self.unit}".rstrip())
-        return value
-
-
-#: [s] allowed command timeouts of the sim, as parameter and as ``joint_command_timeout`` message alike.
-COMMAND_TIMEOUT_RANGE_S = (1e-3, 60.0)
-
-
-def _pj(name: str, default: Iterable[float], unit: str, desc: str, lo: float | None = 0.0,
-        hi: float | None = None) -> ParamSpec:
-    return ParamSpec(name, "float[]", [float(x) for x in default], unit, desc, lo, hi, N_JOINTS)
 
 
 # Units with r = p2·e + p3·ė in [rad/s] (e [rad], p2 [1/s], p3 [1]) and eq. 22/5: f [N·m];
@@ -137,34 +58,34 @@ _DAC_UNITS = {
 # Robustness of the adaptation (issue 11; not in the paper): off by default, so the default is the paper's law.
 _OFF = f"{BOUND_OFF:g} or more = off"
 _DAC_ROBUST = [
-    *[_pj(f"dac.sigma_{x}", [0.0] * N_JOINTS, "1/s",
+    *[per_joint(f"dac.sigma_{x}", [0.0] * N_JOINTS, "1/s",
           f"σ-modification of {x}: leakage rate of its integral, {x} relaxes to {x}(0) in 1/σ (0 = off)", hi=1e4)
       for x in ("f", "k1", "k2", "z1", "z2")],
-    _pj("dac.f_max", [BOUND_OFF] * N_JOINTS, "N·m", f"projection bound on |f| ({_OFF})", lo=1e-9),
-    _pj("dac.k1_max", [BOUND_OFF] * N_JOINTS, "N·m/rad", f"projection bound on |k1| ({_OFF})", lo=1e-9),
-    _pj("dac.k2_max", [BOUND_OFF] * N_JOINTS, "N·m·s/rad", f"projection bound on |k2| ({_OFF})", lo=1e-9),
-    _pj("dac.z1_max", [BOUND_OFF] * N_JOINTS, "N·m·s/rad", f"projection bound on |z1| ({_OFF})", lo=1e-9),
-    _pj("dac.z2_max", [BOUND_OFF] * N_JOINTS, "N·m·s²/rad", f"projection bound on |z2| ({_OFF})", lo=1e-9),
+    per_joint("dac.f_max", [BOUND_OFF] * N_JOINTS, "N·m", f"projection bound on |f| ({_OFF})", lo=1e-9),
+    per_joint("dac.k1_max", [BOUND_OFF] * N_JOINTS, "N·m/rad", f"projection bound on |k1| ({_OFF})", lo=1e-9),
+    per_joint("dac.k2_max", [BOUND_OFF] * N_JOINTS, "N·m·s/rad", f"projection bound on |k2| ({_OFF})", lo=1e-9),
+    per_joint("dac.z1_max", [BOUND_OFF] * N_JOINTS, "N·m·s/rad", f"projection bound on |z1| ({_OFF})", lo=1e-9),
+    per_joint("dac.z2_max", [BOUND_OFF] * N_JOINTS, "N·m·s²/rad", f"projection bound on |z2| ({_OFF})", lo=1e-9),
 ]
 
 DAC_PARAMS = [
-    _pj(f"dac.{g}", getattr(TABLE2, g), *_DAC_UNITS[g], lo=0.0 if g in GAIN_NAMES else None)
+    per_joint(f"dac.{g}", getattr(TABLE2, g), *_DAC_UNITS[g], lo=0.0 if g in GAIN_NAMES else None)
     for g in GAIN_NAMES
 ] + [
     # Initial values act from the first period (signal = initial value + rate·integral): bounded to what a
     # joint can use, f(0) to the largest torque limit, the gains to 1e4 (k1 = 1e4 N·m/rad gives 50 N·m at 0.3°).
-    _pj(f"dac.{g}", getattr(TABLE2, g), *_DAC_UNITS[g], lo=-(50.0 if g == "f0" else 1e4),
+    per_joint(f"dac.{g}", getattr(TABLE2, g), *_DAC_UNITS[g], lo=-(50.0 if g == "f0" else 1e4),
         hi=50.0 if g == "f0" else 1e4)
     for g in INITIAL_NAMES
 ] + _DAC_ROBUST
 
 _KP, _KI, _KD = TABLE2.equivalent_pid()
 PID_PARAMS = [
-    _pj("pid.kp", _KP, "N·m/rad", "proportional gain (default: eq. 23 from Table 2)"),
-    _pj("pid.ki", _KI, "N·m/(rad·s)", "integral gain (default: eq. 23 from Table 2)"),
-    _pj("pid.kd", _KD, "N·m·s/rad", "derivative gain on ė (default: eq. 23 from Table 2)"),
-    _pj("pid.k_ff", [0.0] * 7, "N·m·s/rad", "velocity feed-forward gain on q̇_r"),
-    _pj("pid.i_clamp", [1e9] * 7, "N·m", "bound on |ki·∫e|", lo=1e-9),
+    per_joint("pid.kp", _KP, "N·m/rad", "proportional gain (default: eq. 23 from Table 2)"),
+    per_joint("pid.ki", _KI, "N·m/(rad·s)", "integral gain (default: eq. 23 from Table 2)"),
+    per_joint("pid.kd", _KD, "N·m·s/rad", "derivative gain on ė (default: eq. 23 from Table 2)"),
+    per_joint("pid.k_ff", [0.0] * 7, "N·m·s/rad", "velocity feed-forward gain on q̇_r"),
+    per_joint("pid.i_clamp", [1e9] * 7, "N·m", "bound on |ki·∫e|", lo=1e-9),
     ParamSpec("pid.anti_windup", "str", "conditional_integration", "", "integral anti-windup",
               choices=("none", "conditional_integration"), read_only=True),
 ]
@@ -176,7 +97,7 @@ SUPERVISOR_PARAMS = [
     ParamSpec("supervisor.future_tolerance_s", "float", 0.02, "s",
               "a joint state stamped further ahead of the clock is rejected (keep it below state_timeout_s: "
               "a source stamped ahead can shadow the real states at most this long)", 1e-4, 10.0),
-    _pj("supervisor.path_tolerance", [0.2] * 7, "rad", "HOLD when |q_r - q| exceeds it", lo=1e-4, hi=6.3),
+    per_joint("supervisor.path_tolerance", [0.2] * 7, "rad", "HOLD when |q_r - q| exceeds it", lo=1e-4, hi=6.3),
     ParamSpec("supervisor.velocity_limit_factor", "float", 1.0, "",
               "HOLD when |q̇| exceeds this factor times the URDF velocity limit", 0.1, 10.0),
     ParamSpec("supervisor.min_step_rate_hz", "float", 60.0, "Hz",
@@ -185,7 +106,7 @@ SUPERVISOR_PARAMS = [
     ParamSpec("supervisor.rate_window_s", "float", 0.5, "s", "window of supervisor.min_step_rate_hz", 0.05, 10.0),
     ParamSpec("supervisor.saturation_timeout_s", "float", 0.5, "s", "HOLD when a joint stays saturated this long",
               1e-3, 60.0),
-    _pj("supervisor.torque_rate_limit", [100, 100, 100, 100, 30, 30, 30], "N·m/s",
+    per_joint("supervisor.torque_rate_limit", [100, 100, 100, 100, 30, 30, 30], "N·m/s",
         "bound on dτ/dt while RECOVERING (re-entry after HOLD)", lo=1e-3, hi=1e6),
     ParamSpec("supervisor.settle_time_s", "float", 1.0, "s", "shortest blend from the measured state onto the "
               "trajectory at re-entry", 1e-3, 60.0),
@@ -216,67 +137,28 @@ SUPERVISOR_PARAMS = [
               "a run-time gain change sooner than this after the last one is refused (no ramp of sets)", 0.0, 3600.0),
 ]
 
-# Defaults of the model-based baselines (the constants of baxter_dac.controllers.tde / .ctc; kept as
-# numbers here so that this module imports nothing heavy; test_params checks they agree).
+# Defaults of the model-based baselines: baxter_dac.controllers.defaults (shared with the laws).
 TDE_PARAMS = [
-    _pj("tde.kp", [49.0] * 7, "1/s²", "TDE error-dynamics K_P (ωn² with ωn = 7 rad/s)"),
-    _pj("tde.kd", [14.0] * 7, "1/s", "TDE error-dynamics K_D (2ωn)"),
-    ParamSpec("tde.mbar_scale", "float", 0.17, "", "TDE M̄ = scale·diag(M(q0))", 1e-3, 10.0),
+    per_joint("tde.kp", [D.TDE_KP] * 7, "1/s²", f"TDE error-dynamics K_P (ωn² with ωn = {D.TDE_OMEGA_N:g} rad/s)"),
+    per_joint("tde.kd", [D.TDE_KD] * 7, "1/s", "TDE error-dynamics K_D (2ωn)"),
+    ParamSpec("tde.mbar_scale", "float", D.MBAR_SCALE, "", "TDE M̄ = scale·diag(M(q0))", 1e-3, 10.0),
 ]
 CTC_PARAMS = [
-    _pj("ctc.kp", [400.0] * 7, "1/s²", "CTC acceleration-level K_P (ωn² with ωn = 20 rad/s)"),
-    _pj("ctc.kd", [40.0] * 7, "1/s", "CTC acceleration-level K_D (2ωn)"),
-    _pj("ctc.ki", [0.0] * 7, "1/s³", "CTC acceleration-level K_I (0: no integral action)"),
+    per_joint("ctc.kp", [D.CTC_KP] * 7, "1/s²", f"CTC acceleration-level K_P (ωn² with ωn = {D.CTC_OMEGA_N:g} rad/s)"),
+    per_joint("ctc.kd", [D.CTC_KD] * 7, "1/s", "CTC acceleration-level K_D (2ωn)"),
+    per_joint("ctc.ki", [0.0] * 7, "1/s³", "CTC acceleration-level K_I (0: no integral action)"),
 ]
 
 CONTROLLER_PARAMS = [
     ParamSpec("controller.type", "str", "dac", "", "control law", choices=CONTROLLER_TYPES),
-    ParamSpec("control_rate_hz", "float", 100.0, "Hz", "control (and joint-state) rate", 1.0, 5000.0,
-              read_only=True),
+    CONTROL_RATE,
     ParamSpec("controller.anti_windup", "bool", True, "", "freeze DAC integrals of a saturated joint"),
-    _pj("controller.torque_limits", [50, 50, 50, 50, 15, 15, 15], "N·m",
-        "output clamp per joint (Baxter: 50 joints 1-4, 15 joints 5-7)", lo=1e-6, hi=50.0),
+    TORQUE_LIMITS_PARAM,
     *DAC_PARAMS,
     *PID_PARAMS,
     *SUPERVISOR_PARAMS,
     *TDE_PARAMS,
     *CTC_PARAMS,
-]
-
-MODEL_PARAMS = [
-    ParamSpec("model.urdf_path", "str", "", "", "Baxter URDF ('' = example-robot-data's baxter.urdf)",
-              read_only=True),
-    ParamSpec("model.finger_inertia", "str", "urdf", "",
-              "gripper finger inertias: 'urdf' (as shipped, unphysical) or 'box' (from mass and geometry)",
-              choices=("urdf", "box"), read_only=True),
-    _pj("model.armature", [0.01] * 7, "kg·m²", "rotor inertia added to each joint", hi=10.0),
-    ParamSpec("model.urdf_damping", "bool", False, "", "apply the URDF's joint damping (0.7 N·m·s/rad)",
-              read_only=True),
-]
-
-SIM_PARAMS = [
-    ParamSpec("physics_dt_s", "float", 0.001, "s", "physics step", 1e-5, 0.01, read_only=True),
-    _pj("friction.c1", [1.0, 1.0, 0.8, 0.8, 0.3, 0.3, 0.2], "N·m",
-        "Coulomb friction magnitude per joint, eq. 2 (our assumption, not from the paper); at most the strongest "
-        "motor's 100 N·m (1e9 made the physics diverge)", hi=100.0),
-    ParamSpec("friction.c2", "float", 50.0, "s/rad", "tanh smoothing of eq. 2: F = -c1·tanh(c2·q̇)", 0.0, 1e6),
-    ParamSpec("gravity_compensation", "bool", True, "",
-              "the robot adds g(q) of its own model to torque commands (suppressible)"),
-    _pj("motor_limits", [50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0], "N·m",
-        "clamp of the simulated motor's total torque (command + gravity compensation); S1 100 N·m as in "
-        "Rethink's baxter_simulator, whose S1 has no gravity spring (baxter_common PR #45)", 0.0, 1000.0),
-    ParamSpec("payload.mass_kg", "float", 0.0, "kg", "end-effector payload the controller does not know", 0.0,
-              20.0),
-    ParamSpec("payload.change_time_s", "float", -1.0, "s",
-              "time at which the payload changes to payload.mass_after_kg (< 0: never)", None, None),
-    ParamSpec("payload.mass_after_kg", "float", 0.0, "kg", "payload after payload.change_time_s", 0.0, 20.0),
-    ParamSpec("noise.q_std_rad", "float", 0.0, "rad", "std of white noise on measured q", 0.0, 1.0),
-    ParamSpec("noise.qd_std_rad_s", "float", 0.0, "rad/s", "std of white noise on measured q̇", 0.0, 10.0),
-    ParamSpec("seed", "int", 0, "", "random seed (noise)", 0, 2**31 - 1),
-    ParamSpec("bridge_safe_cmd", "bool", False, "",
-              "execute TORQUE_MODE and RAW_POSITION_MODE commands as VELOCITY_MODE with the same values, as "
-              "baxter_bridge built with its default SAFE_CMD does (to reproduce that failure)", read_only=True),
-    *MODEL_PARAMS,
 ]
 
 SCENARIO_PARAMS = [
@@ -331,95 +213,39 @@ CONTROLLER_ROS_PARAMS = [
               "set, and disable the robot if this controller enabled it", read_only=True),
     ParamSpec("state_publish_rate_hz", "float", 25.0, "Hz",
               "rate of ~/controller_state and of the action feedback", 0.1, 1000.0, read_only=True),
-    _pj("action.path_tolerance", [0.0] * 7, "rad",
+    per_joint("action.path_tolerance", [0.0] * 7, "rad",
         "default path tolerance of follow_joint_trajectory goals (0: not checked)", lo=0.0),
-    _pj("action.goal_tolerance", [0.01] * 7, "rad",
+    per_joint("action.goal_tolerance", [0.01] * 7, "rad",
         "default goal position tolerance of follow_joint_trajectory goals (0: not checked)", lo=0.0),
     ParamSpec("action.goal_time_s", "float", 0.0, "s",
               "default goal_time_tolerance: how long after the end a goal may take (0: no limit)", 0.0, 3600.0),
+    ParamSpec("action.stopped_velocity_tolerance", "float", 0.01, "rad/s",
+              "default goal velocity tolerance: at the end every joint slower than this (joint_trajectory_controller's "
+              "constraints.stopped_velocity_tolerance; 0: not checked)", 0.0, 10.0, read_only=True),
+    ParamSpec("action.allow_partial_joints_goal", "bool", False, "",
+              "a goal may name a subset of the 7 joints; the others hold their measured position at acceptance "
+              "(joint_trajectory_controller's parameter; it holds the last commanded position)", read_only=True),
     ParamSpec("action.own_process", "bool", True, "",
               "serve follow_joint_trajectory and the parameter services from a child process (rclpy decodes a "
               "goal or request of any size there, never in the control loop's process)", read_only=True),
-]
-
-SIM_NODE_PARAMS = [
-    ParamSpec("timing_mode", "str", "realtime", "",
-              "'realtime': paced by the wall clock; 'lockstep': one control period per received command",
-              choices=("realtime", "lockstep"), read_only=True),
-    ParamSpec("joint_state_rate_hz", "float", 100.0, "Hz", "joint state publishing rate (realtime mode)", 1.0, 1000.0,
-              read_only=True),
-    ParamSpec("command_timeout_s", "float", 0.2, "s",
-              "leave torque mode and hold position after this long without a command (realtime mode)",
-              *COMMAND_TIMEOUT_RANGE_S),
-    _pj("initial_positions", [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0], "rad", "start posture of the arm", lo=None),
-    ParamSpec("publish_ground_truth", "bool", True, "", "also publish noise-free states on /sim/true_joint_states"),
 ]
 
 ALL_PARAMS = {p.name: p for p in CONTROLLER_PARAMS + SIM_PARAMS + SCENARIO_PARAMS}
 NODE_PARAMS = {p.name: p for p in CONTROLLER_NODE_PARAMS + CONTROLLER_ROS_PARAMS + SIM_NODE_PARAMS}
 
 
+
+
 def defaults(specs: Iterable[ParamSpec] | None = None) -> dict[str, object]:
     """Defaults of ``specs`` (all parameters if None) as ``name -> value``."""
-    specs = ALL_PARAMS.values() if specs is None else specs
-    return {p.name: (list(p.default) if isinstance(p.default, list) else p.default) for p in specs}
-
-
-def flatten(tree: Mapping[str, object], prefix: str = "") -> dict[str, object]:
-    """Flatten nested dicts to dotted names, as ROS does for parameter files."""
-    out: dict[str, object] = {}
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
-def read_param_file(path: str | Path, node: str = "/**") -> dict[str, object]:
-    """Read a ROS 2 parameter YAML file: the ``ros__parameters`` of ``/**`` then of ``node``.
-
-    Raises:
-        ConfigError: unreadable file, invalid YAML, or not a ROS parameter file.
-
-    """
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"{path}: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{path}: not a text (UTF-8) file") from exc
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: invalid YAML ({exc})") from exc
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{path}: expected a ROS parameter file ('/**: ros__parameters: ...')")
-    out: dict[str, object] = {}
-    for key in ("/**", node):
-        section = data.get(key)
-        if section is None:
-            continue
-        if not isinstance(section, Mapping) or "ros__parameters" not in section:
-            raise ConfigError(f"{path}: section {key!r} has no 'ros__parameters'")
-        params = section["ros__parameters"]
-        if not isinstance(params, Mapping):
-            raise ConfigError(f"{path}: {key}.ros__parameters: expected a mapping")
-        out.update(flatten(params))
-    if not out and data:
-        raise ConfigError(f"{path}: no '/**' section with ros__parameters found")
-    return out
+    return _defaults(ALL_PARAMS.values() if specs is None else specs)
 
 
 def resolve(values: Mapping[str, object], specs: Mapping[str, ParamSpec] = ALL_PARAMS,
             strict: bool = True) -> dict[str, object]:
-    """Defaults overlaid with ``values``, each checked; unknown names raise ConfigError if ``strict``."""
-    out = defaults(specs.values())
-    for name, value in values.items():
-        spec = specs.get(name)
-        if spec is None:
-            if strict:
-                raise ConfigError(f"{name}: unknown parameter")
-            continue
-        out[name] = spec.check(value)
-    return out
+    """Defaults of ``specs`` (all parameters) overlaid with ``values``, each checked (see paramspec.resolve)."""
+    return _resolve(values, specs, strict)
+
+
+__all__ = ["ALL_PARAMS", "COMMAND_TIMEOUT_RANGE_S", "NODE_PARAMS", "ParamSpec", "defaults", "flatten",
+           "read_param_file", "resolve"]

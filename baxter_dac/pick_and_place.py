@@ -27,9 +27,10 @@ import functools
 
 import numpy as np
 
-from baxter_dac.errors import ConfigError
 from baxter_dac.ik import dls_ik
 from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import ConfigError
+from baxter_model.pinocchio_model import ArmModel
 
 #: Start posture [rad] (Baxter SDK-style "neutral" right arm, elbow bent).
 Q_START = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
@@ -100,8 +101,6 @@ DEFAULT_MOTION = "pick_place_wide"
 @functools.lru_cache(maxsize=16)
 def _waypoints(name: str, frame: str = "right_endpoint") -> tuple[np.ndarray, np.ndarray]:
     import pinocchio as pin
-
-    from baxter_sim.model import ArmModel
 
     motion = MOTIONS[name]
     model = ArmModel()

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_dac.joints import JOINT_NAMES, TORQUE_LIMITS
 from baxter_dac.metrics import PAPER_ERROR_BOUND_DEG, PAPER_SETTLING_S, RunLog
+from baxter_model.joints import JOINT_NAMES, TORQUE_LIMITS
 
 FIGURES = {
     "fig3_tracking.png": "Joint trajectories: measured vs desired (paper Fig. 3)",

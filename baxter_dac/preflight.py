@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 
-from baxter_dac.joints import JOINT_NAMES
+from baxter_model.joints import JOINT_NAMES
 
 PROBE_TORQUE_NM = 2.0  # [N·m] on S0 (S0 rotates the arm about the vertical: no gravity load)
 PROBE_S = 0.25  # [s] longest probe

@@ -14,11 +14,11 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from baxter_dac.errors import BaxterDacError
 from baxter_dac.recording.mcap_io import read_run, topic_info
 from baxter_dac.recording.recorder_node import message_class
 from baxter_dac.recording.schema import replay_qos_profile
-from baxter_dac.ros import topics as T
+from baxter_model.errors import BaxterDacError
+from baxter_model.ros import topics as T
 
 #: Topics that move the robot: never replayed unless asked for.
 COMMAND_TOPICS = (T.JOINT_COMMAND, T.SUPPRESS_GRAVITY, T.COMMAND_TIMEOUT)

@@ -11,9 +11,8 @@ import numpy as np
 import yaml
 
 from baxter_dac import params as P
-from baxter_dac.errors import RecordingError
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.metrics import RunLog, claims_table, compute_metrics, expected_samples
+from baxter_dac.plots import write_figures
 from baxter_dac.recording.mcap_io import (
     SCENARIO_METADATA_NAME,
     read_messages_decoded,
@@ -21,9 +20,11 @@ from baxter_dac.recording.mcap_io import (
     run_is_complete,
     topic_info,
 )
-from baxter_dac.ros import topics
 from baxter_dac.runlog import Collected, log_from_collected
 from baxter_dac.trajectory import MAX_DURATION_S
+from baxter_model.errors import RecordingError
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros import topics
 
 
 class AmbiguousRecordingError(RecordingError):
@@ -210,8 +211,6 @@ def load_run(path: str | Path) -> tuple[RunLog, dict[str, object]]:
 
 def report(paths: list[str | Path], out: str | Path, figures: bool = True) -> list[dict]:
     """Write metrics.json (one run) or metrics_<name>.json (several), tables and figures; return the metrics."""
-    from baxter_dac.plots import write_figures
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     logs, results = {}, []

@@ -10,8 +10,8 @@ import dataclasses
 
 import numpy as np
 
-from baxter_dac.errors import BaxterDacError
 from baxter_dac.metrics import RunLog
+from baxter_model.errors import BaxterDacError
 
 
 class RunError(BaxterDacError, RuntimeError):

@@ -20,12 +20,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from baxter_dac.errors import BaxterDacError
 from baxter_dac.metrics import RunLog
-from baxter_dac.ros import topics
-from baxter_dac.ros.env import PARENT_PID_VAR, localhost_env
+from baxter_dac.recording.recorder_node import DEFAULT_TOPICS, RecorderNode
+from baxter_dac.report import load_run
+from baxter_dac.ros.collector import CollectorNode
+from baxter_dac.ros.fault_injector import FaultInjector
+from baxter_dac.ros.live_view import LiveViewNode
+from baxter_dac.ros.trajectory_node import TrajectoryNode
 from baxter_dac.runlog import Collected, RunError, log_from_collected
 from baxter_dac.scenario import Scenario
+from baxter_model.errors import BaxterDacError
+from baxter_model.paths import find_config
+from baxter_model.ros import topics
+from baxter_model.ros.env import PARENT_PID_VAR, localhost_env
+from baxter_model.ros.state_publisher import StatePublisherNode
 
 SIM_STOP_TIMEOUT_S = 3.0  # [s] a restarted sim's old process gets SIGKILL after this long
 RESTART_REACH_TIMEOUT_S = 10.0  # [s] a restarted sim not enabled after this long is started again
@@ -65,6 +73,12 @@ def write_param_file(path: Path, values: dict[str, object]) -> Path:
     return path
 
 
+#: The reference's ghost robot (recorded runs): frames "reference/...", from /baxter_dac/reference.
+#: what draws the arm in a viewer (left out with ``arm=False``)
+ARM_TOPICS = (topics.ROBOT_DESCRIPTION, topics.TF, topics.TF_STATIC)
+GHOST_PARAMS = {"frame_prefix": "reference/", "joint_states_topic": topics.REFERENCE, "publish_description": False,
+                "attach_to": "base", "fill_missing_joints": True}
+
 class Runner:
     """Start, watch and stop the demo's processes.
 
@@ -77,8 +91,20 @@ class Runner:
     """
 
     def __init__(self, scenario: Scenario, mode: str, out: Path, record: bool = True,
-                 faults: list[dict] | None = None) -> None:
-        """Prepare the run (nothing is started yet); ``faults``: ``[{kind, at_s[, duration_s]}]`` to inject."""
+                 faults: list[dict] | None = None, live_view_port: int | None = None, arm: bool = True) -> None:
+        """Prepare the run (nothing is started yet).
+
+        Args:
+            scenario: what to run.
+            mode: ``lockstep`` or ``realtime``.
+            out: output directory.
+            record: record ``out/run.mcap``.
+            faults: ``[{kind, at_s[, duration_s]}]`` to inject.
+            live_view_port: serve the topics on a Foxglove WebSocket server on this port (None: no live view).
+            arm: publish and record the arm (/robot_description, /tf, /tf_static, the reference ghost) with a
+                recording or a live view.
+
+        """
         if mode not in ("lockstep", "realtime"):
             raise BaxterDacError(f"--mode: expected lockstep or realtime, got {mode!r}")
         self.scenario = scenario
@@ -86,6 +112,9 @@ class Runner:
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.record = record
+        self.live_view_port = live_view_port
+        self.arm = arm
+        self.live_view = None  # LiveViewNode in this process, with live_view_port
         self.env = localhost_env()
         self.env[PARENT_PID_VAR] = str(os.getpid())  # the nodes end with this process, even on SIGKILL
         self.procs: dict[str, subprocess.Popen] = {}
@@ -113,7 +142,6 @@ class Runner:
         values["trigger"] = "on_state" if self.mode == "lockstep" else "timer"
         if not self.scenario["gravity_compensation"]:
             values["suppress_gravity_compensation"] = True
-        from baxter_dac.paths import find_config
 
         base = self.scenario.path.parent if self.scenario.path else None
         for key in ("trajectory.file", "gains_file"):  # the nodes run elsewhere: absolute paths
@@ -179,8 +207,6 @@ class Runner:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
-        from baxter_dac.ros.collector import CollectorNode
-
         self.param_file = self._params()
         timeout_s = timeout_s or (60.0 + 20.0 * self.duration)
         previous = None
@@ -202,17 +228,24 @@ class Runner:
         self.recorder_lost: dict[str, int] = {}
         try:
             if self.record:
-                from baxter_dac.recording.recorder_node import RecorderNode
-
                 # In this process: one DDS participant fewer. With LOCALHOST discovery and no multicast
                 # on the loopback, Fast DDS reaches participants 0-3 through its initial peers; a fifth
                 # process was seen to stay undiscovered by some of the others.
-                recorder = RecorderNode(ctx, {"output": str(self.out / "run.mcap"),
-                                              "scenario_file": str(self.param_file)})
+                rec = {"output": str(self.out / "run.mcap"), "scenario_file": str(self.param_file)}
+                if not self.arm:
+                    rec["topics"] = sorted(t for t in DEFAULT_TOPICS if t not in ARM_TOPICS)
+                recorder = RecorderNode(ctx, rec)
                 ex.add_node(recorder)
+            if self.live_view_port is not None:
+                self.live_view = LiveViewNode(ctx, {"port": int(self.live_view_port)})
+                ex.add_node(self.live_view)
+            if self.arm and (self.record or self.live_view is not None):
+                # the measured robot's /robot_description and /tf, as the bridge's robot_state_publisher gives them
+                ex.add_node(StatePublisherNode(ctx, {}, name="baxter_dac_state_publisher"))
+                # the reference pose as a ghost robot: the same description under frames "reference/...",
+                # attached where the robot stands (Foxglove's URDF layer and RViz's RobotModel take a prefix)
+                ex.add_node(StatePublisherNode(ctx, GHOST_PARAMS, name="baxter_dac_reference_state_publisher"))
             if self.faults:
-                from baxter_dac.ros.fault_injector import FaultInjector
-
                 self.injector = FaultInjector(ctx)
                 ex.add_node(self.injector)
             self._start("sim", sim_time=False)
@@ -241,7 +274,6 @@ class Runner:
 
             self._enable_pub = node.create_publisher(Bool, topics.ENABLE, 10)
             self._enable(ex, node)
-            from baxter_dac.ros.trajectory_node import TrajectoryNode
 
             # Published from this process, after the gate above: the recorder takes it at once (same
             # participant), and in lockstep nothing moves before the controller has it.
@@ -290,6 +322,9 @@ class Runner:
                 recorder.destroy_node()
             if traj_node is not None:
                 traj_node.destroy_node()
+            if self.live_view is not None:
+                self.live_view.close()
+                self.live_view.destroy_node()
             if self.injector is not None:
                 self.injector.join()
                 self.injector.destroy_node()
@@ -347,7 +382,8 @@ class Runner:
                     if not self.injector.future_stamp(float(f.get("offset_s", 1e5))):
                         f["started"] = None  # no state seen yet: try again next period
                 elif kind == "negative_clock":
-                    self.injector.negative_clock(int(f.get("sec", -5)))
+                    if not self.injector.negative_clock(int(f.get("sec", -5))):
+                        f["started"] = None  # its writers have not matched the readers yet: next period
                 elif kind == "flood":
                     self.injector.start_flood(float(f.get("duration_s", 4.0)), float(f.get("rate_hz", 5000.0)))
                 else:
@@ -444,16 +480,15 @@ class Runner:
                 raise RunError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
-def run_demo(scenario: Scenario, mode: str, out: Path, record: bool = True) -> tuple[RunLog, Collected]:
+def run_demo(scenario: Scenario, mode: str, out: Path, record: bool = True,
+             live_view_port: int | None = None, arm: bool = True) -> tuple[RunLog, Collected]:
     """Run the demo and return the log (as the offline simulation's) and the raw collection."""
-    runner = Runner(scenario, mode, out, record=record)
+    runner = Runner(scenario, mode, out, record=record, live_view_port=live_view_port, arm=arm)
     data = runner.run()
     data.recorder_summary = runner.recorder_summary
     data.recorder_lost = runner.recorder_lost
     rec = Path(out) / "run.mcap"
     if record and rec.exists():
-        from baxter_dac.report import load_run
-
         log, _ = load_run(rec)  # the recording is the record of the run: report gives the same numbers
         return log, data
     limits = np.asarray(scenario["controller.torque_limits"])

@@ -13,15 +13,17 @@ import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 
-import numpy as np
-
 from baxter_dac import params as P
 from baxter_dac.controllers import DacGains
 from baxter_dac.controllers.dac import GAIN_NAMES, INITIAL_NAMES, ROBUST_NAMES
 from baxter_dac.controllers.pid import PidGains
-from baxter_dac.errors import ConfigError
-from baxter_dac.paths import find_config
+from baxter_dac.pick_and_place import motion_trajectory
 from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import ConfigError
+from baxter_model.paths import find_config
+from baxter_model.urdf import ModelOptions
+from baxter_sim import settings
+from baxter_sim.simulator import SimSettings
 
 DEFAULT_SCENARIO = "scenario_paper_dac.yaml"
 
@@ -91,14 +93,7 @@ class Scenario:
     @property
     def substeps(self) -> int:
         """Physics steps per control period (the period must be a whole number of them)."""
-        ratio = self.control_dt / float(self.params["physics_dt_s"])
-        n = int(round(ratio))
-        if n < 1 or abs(ratio - n) > 1e-6:
-            raise ConfigError(
-                f"control_rate_hz: the control period {self.control_dt} s is not a whole number of "
-                f"physics steps of {self.params['physics_dt_s']} s"
-            )
-        return n
+        return settings.substeps(self.params)
 
     @property
     def delay_substeps(self) -> int:
@@ -128,8 +123,6 @@ class Scenario:
             base = self.path.parent if self.path else None
             traj = JointTrajectory.from_yaml(find_config(name, relative_to=base))
         else:
-            from baxter_dac.pick_and_place import motion_trajectory
-
             traj = motion_trajectory(str(self.params["trajectory.motion"]))
         amp = float(self.params["trajectory.amplitude"])
         if amp != 1.0:
@@ -144,35 +137,13 @@ class Scenario:
         d = float(self.params["duration_s"])
         return d if d > 0 else traj.end_time
 
-    def model_options(self, payload: bool = True):  # noqa: ANN201 - avoids importing baxter_sim here
+    def model_options(self, payload: bool = True) -> ModelOptions:
         """Model options for the simulated robot (with the payload if ``payload``)."""
-        from baxter_sim.urdf import ModelOptions
+        return settings.model_options(self.params, payload)
 
-        p = self.params
-        return ModelOptions(
-            urdf_path=str(p["model.urdf_path"]) or None,
-            finger_inertia=str(p["model.finger_inertia"]),
-            armature=list(p["model.armature"]),
-            urdf_damping=bool(p["model.urdf_damping"]),
-            payload_mass=float(p["payload.mass_kg"]) if payload else 0.0,
-        )
-
-    def sim_settings(self):  # noqa: ANN201
+    def sim_settings(self) -> SimSettings:
         """Robot-side settings: friction, gravity compensation, noise, seed."""
-        from baxter_sim.simulator import SimSettings
-
-        p = self.params
-        return SimSettings(
-            friction_c1=np.asarray(p["friction.c1"]),
-            friction_c2=float(p["friction.c2"]),
-            gravity_compensation=bool(p["gravity_compensation"]),
-            torque_limits=np.asarray(p["controller.torque_limits"]),
-            motor_limits=np.asarray(p["motor_limits"]),
-            noise_q_std=float(p["noise.q_std_rad"]),
-            noise_qd_std=float(p["noise.qd_std_rad_s"]),
-            seed=int(p["seed"]),
-            bridge_safe_cmd=bool(p["bridge_safe_cmd"]),
-        )
+        return settings.sim_settings(self.params)
 
     def to_dict(self) -> dict[str, object]:
         """The resolved parameters (JSON-serialisable), with the file it came from."""

@@ -21,10 +21,10 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from baxter_dac.errors import TrajectoryError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS
+from baxter_model.errors import TrajectoryError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS
+from baxter_model.paramspec import read_yaml
 
 
 def _quintic_coeffs(p0, v0, a0, p1, v1, a1, h):  # noqa: ANN001, ANN202
@@ -375,14 +375,7 @@ class JointTrajectory:
     def from_yaml(cls, path: str | Path, check_limits: bool = True) -> JointTrajectory:
         """Load a JointTrajectory-shaped YAML file (see :meth:`from_dict`)."""
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise TrajectoryError(f"trajectory file {path}: {exc.strerror}") from exc
-        except UnicodeDecodeError as exc:
-            raise TrajectoryError(f"trajectory file {path}: not a text (UTF-8) file") from exc
-        except yaml.YAMLError as exc:
-            raise TrajectoryError(f"trajectory file {path}: invalid YAML ({exc})") from exc
+        data = read_yaml(path, TrajectoryError, "trajectory file ")
         try:
             return cls.from_dict(data, check_limits=check_limits)
         except TrajectoryError as exc:

@@ -39,6 +39,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 import sys
 import threading
 import time
@@ -49,10 +50,15 @@ import numpy as np
 import yaml
 
 from baxter_dac import params as P
-from baxter_dac.errors import BaxterDacError, ConfigError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS
-from baxter_dac.paths import config_dir, find_config
+from baxter_dac.assembly import effective_inertia, make_controller
+from baxter_dac.controllers.dac import TABLE2
+from baxter_dac.metrics import compute_metrics
 from baxter_dac.scenario import Scenario
+from baxter_dac.simulate import build_simulator, run_episode
+from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import BaxterDacError, ConfigError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS
+from baxter_model.paths import config_dir, find_config
 
 #: Joint groups whose gains are tied (indices in JOINT_NAMES order).
 GROUPS = {"shoulder": (0, 1), "elbow": (2, 3), "wrist": (4, 5, 6)}
@@ -162,8 +168,6 @@ class DacSpace(SearchSpace):
 
     def start_point(self) -> dict[str, float]:
         """Table 2, per group (geometric mean of the group's values)."""
-        from baxter_dac.controllers.dac import TABLE2
-
         x: dict[str, float] = {"p2": 1.0, "p3": 0.3}
         for n in ("delta", "rho", "alpha1", "alpha2", "gamma1", "gamma2"):
             arr = getattr(TABLE2, n)
@@ -260,8 +264,6 @@ class Evaluator:
 
     def __init__(self, cfg: TuneConfig) -> None:
         """Load the training scenarios and the search space."""
-        from baxter_dac.assembly import effective_inertia
-
         if cfg.controller not in SPACES:
             raise ConfigError(f"--controller: expected one of {list(SPACES)}, got {cfg.controller!r}")
         self.cfg = cfg
@@ -273,10 +275,6 @@ class Evaluator:
 
     def episode(self, i: int, values: dict[str, object], extra: dict[str, object] | None = None) -> dict:
         """Run training scenario ``i`` with gains ``values`` (+ ``extra``); worst-joint metrics."""
-        from baxter_dac.assembly import make_controller
-        from baxter_dac.metrics import compute_metrics
-        from baxter_dac.simulate import build_simulator, run_episode
-
         base = self.scenarios[i]
         scen = Scenario(P.resolve({**base.params, **values, **(extra or {})}), base.path)
         sim = None
@@ -368,15 +366,37 @@ def _constraints(trial: object) -> list[float]:
 
 
 # ----------------------------------------------------------------------------- storage and study
+#: the storage URL when ``--storage`` is not given (keeps a database password off the command line)
+STORAGE_ENV = "BAXTER_DAC_TUNE_STORAGE"
+STORAGE_ATTEMPTS = 8  # tries to open an RDB storage whose schema another process is creating at that moment
+_URL_PASSWORD = re.compile(r"(?P<head>[a-zA-Z][a-zA-Z0-9+.-]*://[^:/@\s]*:)(?P<pw>[^@\s]*)(?P<at>@)")
+
+
+def redact(text: str) -> str:
+    """``text`` with the password of every ``scheme://user:password@host`` URL in it replaced by ``***``."""
+    return _URL_PASSWORD.sub(lambda m: f"{m.group('head')}***{m.group('at')}", str(text))
+
+
 def storage_for(spec: str):  # noqa: ANN201 - optuna storage
-    """An Optuna storage: an RDB URL (``scheme://...``, e.g. PostgreSQL) or a journal file path."""
+    """An Optuna storage: an RDB URL (``scheme://...``, e.g. PostgreSQL) or a journal file path.
+
+    An RDB storage is retried: N processes started together on a fresh database all create its schema, and
+    all but one fail on it (PostgreSQL: ``duplicate key value violates unique constraint``); a retry finds
+    the schema made. Errors name the URL without its password.
+    """
     import optuna
 
     if "://" in spec:
-        try:
-            return optuna.storages.RDBStorage(spec)
-        except Exception as exc:  # noqa: BLE001 - sqlalchemy's errors (unknown dialect, no driver, refused)
-            raise ConfigError(f"--storage: cannot open {spec!r}: {type(exc).__name__}: {exc}") from exc
+        for attempt in range(STORAGE_ATTEMPTS):
+            try:
+                return optuna.storages.RDBStorage(spec)
+            except Exception as exc:  # noqa: BLE001 - sqlalchemy's errors (unknown dialect, no driver, refused)
+                racing = type(exc).__name__ in ("IntegrityError", "ProgrammingError", "UniqueViolation")
+                if racing and attempt + 1 < STORAGE_ATTEMPTS:
+                    time.sleep(0.2 * (attempt + 1))
+                    continue
+                raise ConfigError(f"--storage: cannot open {redact(spec)!r}: {type(exc).__name__}: "
+                                  f"{redact(exc)}") from None
     from optuna.storages.journal import JournalFileBackend
 
     path = Path(spec).expanduser().resolve()
@@ -525,8 +545,6 @@ def write_figures(study: object, out: Path) -> list[Path]:
 def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: int, command: str,
               out: Path, figures: bool = True) -> dict:
     """Write DIR/gains.yaml, DIR/tune.json and the figures; returns the tune.json document."""
-    from baxter_dac.assembly import effective_inertia
-
     best, feasible = best_trial(study)
     if best is None:
         raise BaxterDacError(f"study {name!r}: no completed trial (all pruned or failed)")
@@ -548,7 +566,7 @@ def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: in
         "controller": cfg.controller,
         "rate_hz": float(scen0["control_rate_hz"]),
         "study": name,
-        "storage": storage,
+        "storage": redact(storage),
         "seed": cfg.seed,
         "command": command,
         "scenarios": [str(s) for s in cfg.scenarios],
@@ -590,8 +608,8 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentPa
     p.add_argument("--duration", type=float, help="episode length [s] for every training scenario (> 1.5)")
     p.add_argument("--trials", type=int, default=100, help="trials to run now (default 100)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (default 1: deterministic for a seed)")
-    p.add_argument("--storage", help="Optuna storage: an RDB URL (postgresql://...) or a journal file "
-                                     "(default DIR/study.journal)")
+    p.add_argument("--storage", help="Optuna storage: an RDB URL (postgresql://...) or a journal file (default: "
+                                     f"${STORAGE_ENV}, else DIR/study.journal); passwords are never printed")
     p.add_argument("--study", help="study name (default tune-<controller>-<rate>hz)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
     p.add_argument("--out", help="output directory (default ./runs/tune-<controller>-<rate>hz/)")
@@ -620,8 +638,6 @@ def _training_set(args: argparse.Namespace) -> tuple[list[str], dict[str, object
         rate = float(args.rate) if args.rate is not None else 100.0
         files = [str(config_dir() / f) for f in (TRAIN_1KHZ if rate >= 500 else TRAIN_100HZ)]
     if args.trajectory:
-        from baxter_dac.trajectory import JointTrajectory
-
         trajs = []
         for t in args.trajectory:
             path = Path(t).expanduser().resolve()
@@ -665,10 +681,11 @@ def cmd_tune(args: argparse.Namespace) -> int:
     tag = f"{args.controller}-{rate:g}hz"
     out = Path(args.out) if args.out else Path("runs") / f"tune-{tag}"
     out.mkdir(parents=True, exist_ok=True)
-    storage = args.storage or str((out / "study.journal").resolve())
+    storage = args.storage or os.environ.get(STORAGE_ENV) or str((out / "study.journal").resolve())
     name = args.study or f"tune-{tag}"
     cfg = TuneConfig(args.controller, files, overrides, args.seed)
-    command = "baxter-dac " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["tune"] else f"baxter-dac tune ({args})"
+    argv = " ".join(sys.argv[1:]) if sys.argv[1:2] == ["tune"] else f"tune ({args})"
+    command = redact(f"baxter-dac {argv}")
     t0 = time.perf_counter()
     study = run_study(cfg, storage, name, args.trials, args.jobs, progress=not args.no_progress)
     doc = summarize(study, cfg, storage, name, args.trials, command, out, figures=not args.no_figures)
@@ -678,6 +695,6 @@ def cmd_tune(args: argparse.Namespace) -> int:
     for ep in doc["per_scenario"]:
         print(f"  {ep['scenario']}: {ep['err_deg']:.4f}°  sat {100 * ep['sat']:.1f} %  "
               f"RMS dτ/dt {ep['rough']:.0f} N·m/s")
-    print(f"{doc['n_trials_total']} trials in study {name!r} ({storage}); wrote {out / 'gains.yaml'}, "
+    print(f"{doc['n_trials_total']} trials in study {name!r} ({redact(storage)}); wrote {out / 'gains.yaml'}, "
           f"{out / 'tune.json'} ({time.perf_counter() - t0:.0f} s)")
     return 0

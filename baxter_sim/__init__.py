@@ -1,1 +1,1 @@
-"""baxter_sim: Baxter right-arm models (Pinocchio, MuJoCo) and the simulated robot."""
+"""baxter_sim: the simulated Baxter right arm (MuJoCo physics, the robot's behaviours, its ROS node)."""

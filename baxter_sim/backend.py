@@ -10,7 +10,7 @@ import numpy as np
 class PhysicsBackend(abc.ABC):
     """A rigid-body simulation of the 7 right-arm joints.
 
-    Joint order is always ``baxter_dac.joints.JOINT_NAMES``. Torques passed to
+    Joint order is always ``baxter_model.joints.JOINT_NAMES``. Torques passed to
     :meth:`step` are the total joint torques [N·m] (7,) held over one physics
     step; the backend adds nothing of its own (no gravity compensation, no
     friction: :class:`baxter_sim.simulator.ArmSimulator` does both).

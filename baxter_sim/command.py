@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from baxter_dac.joints import JOINT_NAMES, Q_LOWER, Q_UPPER
+from baxter_model.joints import JOINT_NAMES, Q_LOWER, Q_UPPER
 
 POSITION_MODE = 1
 VELOCITY_MODE = 2

@@ -13,10 +13,10 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from baxter_dac.joints import joint_vector
+from baxter_model.joints import joint_vector
+from baxter_model.mujoco_model import build_mujoco_model, dof_indices
+from baxter_model.urdf import ModelOptions
 from baxter_sim.backend import PhysicsBackend
-from baxter_sim.mujoco_model import build_mujoco_model, dof_indices
-from baxter_sim.urdf import ModelOptions
 
 
 class MujocoBackend(PhysicsBackend):

@@ -1,43 +1,19 @@
-"""The ``sim`` node: MuJoCo Baxter right arm on the real robot's ROS interface.
+"""The ``sim`` node: the MuJoCo Baxter right arm on the real robot's ROS interface (docs/simulator.md).
 
-Publishes ``/robot/joint_states`` (all joints of the robot, alphabetical like
-the real Baxter; the right arm simulated, the others still) and ``/clock``;
-takes ``baxter_core_msgs/JointCommand`` on ``/robot/limb/right/joint_command`` in the four modes
-the robot executes (POSITION, VELOCITY, TORQUE, RAW_POSITION), ``std_msgs/Empty`` on
-``.../suppress_gravity_compensation`` and ``.../suppress_cuff_interaction``, ``std_msgs/Float64``
-on ``.../joint_command_timeout``, ``std_msgs/UInt16`` on ``/robot/joint_state_publish_rate`` and
-the enable interface of baxter_interface's RobotEnable: ``std_msgs/Bool`` on
-``/robot/set_super_enable``, ``std_msgs/Empty`` on ``/robot/set_super_reset`` and ``/robot/set_super_stop``.
-Like the real robot it publishes ``/robot/state`` (``baxter_core_msgs/AssemblyState``:
-enabled, stopped, error, e-stop button and source; :data:`ROBOT_STATE_RATE_HZ` and at every change);
-a stopped robot is enabled only after a reset, and a reset is refused while the e-stop is pressed.
-Test hooks the real robot has as hardware: ``/sim/estop`` (press/release), ``/sim/cuff`` (a hand on
-the cuff: zero-g unless suppress_cuff_interaction arrives faster than 5 Hz), ``/sim/error``.
-The scenario parameter ``bridge_safe_cmd`` reproduces baxter_bridge's default build, which forwards
-TORQUE and RAW_POSITION commands as VELOCITY with the same numbers.
-It also publishes ``/robot_description`` (``std_msgs/String``,
-transient local, depth 1: a late subscriber gets it) with the URDF it simulates
-(:func:`baxter_sim.urdf.reduced_urdf` of the scenario's model, payload included, with the
-visual meshes as ``file://`` URIs) and ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``,
-1 Hz wall time): physics rate achieved and wanted, real-time factor, commands received /
-accepted / rejected by reason, command timeouts, mode, enable state, gravity compensation,
-steps with the motor torque at its limit.
-The robot's behaviours (enable state, command timeout, suppression window, torque clamp,
-rejection of implausible commands) are :class:`baxter_sim.simulator.ArmSimulator`'s; this
-node only translates messages and owns the timing.
+The robot's topics: ``/robot/joint_states`` (every joint, alphabetical, the right arm simulated),
+``/clock``, ``/robot/state``, ``/diagnostics``; JointCommand in the four modes; the suppress, timeout,
+joint-state-rate and enable/reset/stop topics of baxter_interface. ``/robot_description``, ``/tf`` and
+``/tf_static`` of the whole robot come from the state publisher beside it (the demo and the launch file
+start it); with ``publish_tf`` the sim embeds one, as baxter_bridge embeds robot_state_publisher, at the
+cost of its real-time tick. ``/sim/robot_description`` is the model simulated (right arm, payload). Test hooks
+the robot has as hardware: ``/sim/estop``, ``/sim/cuff``, ``/sim/error``. ``bridge_safe_cmd`` reproduces
+baxter_bridge's default build (TORQUE and RAW_POSITION forwarded as VELOCITY).
 
-Timing modes: ``realtime`` (physics paced by the wall clock) and
-``lockstep`` (sim time advances one control period per received command, so
-a ROS run reproduces the offline simulation exactly; command timeout and
-suppression then count in sim time).
-
-Run-time parameters: ``command_timeout_s``, ``gravity_compensation``, ``friction.c1``,
-``friction.c2`` and ``publish_ground_truth`` take effect at once (checked like at start);
-every other parameter is read-only.
-
-Per tick the state messages are prebuilt objects updated in place (numpy views on their
-``array('d')`` fields): no list is built per message; ground truth is published only while
-someone subscribes to it (benchmarks/bench_sim_node.py measures the tick rate).
+Every behaviour (enable state, command timeout, suppression window, torque clamp, command validation)
+is :class:`baxter_sim.simulator.ArmSimulator`'s; pacing and status are :mod:`baxter_sim.status`'s;
+this node translates messages and owns the timers. Timing modes: ``realtime`` (the wall clock) and
+``lockstep`` (one control period per received command: a ROS run reproduces the offline simulation).
+The per-tick state messages are prebuilt and updated in place through numpy views.
 """
 
 from __future__ import annotations
@@ -55,29 +31,35 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64, String, UInt16
 
-from baxter_dac import params as P
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import JOINT_NAMES
-from baxter_dac.ratelog import RejectLog
-from baxter_dac.ros import topics
-from baxter_dac.ros.convert import s_to_stamp
-from baxter_dac.ros.main import run_node
-from baxter_dac.ros.params import declare, on_set
-from baxter_dac.scenario import Scenario
+from baxter_model.description import robot_description
+from baxter_model.errors import ConfigError
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.paramspec import ParamSpec, resolve
+from baxter_model.ratelog import RejectLog
+from baxter_model.ros import state_publisher as SP_PUB
+from baxter_model.ros import topics
+from baxter_model.ros.main import run_node
+from baxter_model.ros.params import declare, on_set
+from baxter_model.ros.stamps import s_to_stamp
+from baxter_model.ros.state_publisher import TfPublisher, resolve_mesh_uris
+from baxter_model.urdf import reduced_urdf
+from baxter_sim import params as SP
+from baxter_sim import settings
 from baxter_sim.build import build_simulator, schedule_payload
-from baxter_sim.urdf import reduced_urdf
+from baxter_sim.status import RealTimePacer, Window, sim_status
 
 #: Joints the real Baxter reports besides the right arm (held still here), alphabetical with the arm.
 OTHER_JOINTS = ("head_nod", "head_pan", "left_e0", "left_e1", "left_s0", "left_s1", "left_w0", "left_w1",
                 "left_w2", "torso_t0")
 ROBOT_STATE_RATE_HZ = 10.0  # [Hz] /robot/state (and at every change of the enable state)
 DIAGNOSTICS_PERIOD_S = 1.0  # [s] wall time between two /diagnostics messages
-#: Below this share of the wanted physics rate (real-time mode) the diagnostics say WARN.
-MIN_RATE_SHARE = 0.9
 _LIVE = ("command_timeout_s", "gravity_compensation", "friction.c1", "friction.c2", "publish_ground_truth")
-_ALL = P.SIM_PARAMS + P.SIM_NODE_PARAMS + [
-    P.ALL_PARAMS["control_rate_hz"], P.ALL_PARAMS["controller.torque_limits"],
-    P.ParamSpec("start_enabled", "bool", False, "",
+_ALL = SP.SIM_PARAMS + SP.SIM_NODE_PARAMS + [
+    SP.CONTROL_RATE, SP.TORQUE_LIMITS_PARAM, next(p for p in SP_PUB.PARAMS if p.name == "mesh_uris"),
+    ParamSpec("publish_tf", "bool", False, "", "publish /robot_description, /tf and /tf_static from the sim's own "
+              "state publisher (as baxter_bridge embeds robot_state_publisher); off: the demo and the launch file "
+              "run the state publisher beside the sim, off its real-time tick"),
+    ParamSpec("start_enabled", "bool", False, "",
                 "start enabled (the real robot starts disabled: false, then enable on /robot/set_super_enable)"),
 ]
 #: What cannot take effect at run time is declared read-only (rclpy refuses it with the reason).
@@ -91,8 +73,8 @@ class SimNode(Node):
         """Declare parameters, build the simulator, topics and timers."""
         super().__init__("baxter_sim")
         self.values = declare(self, _SPECS)
-        scen = Scenario.from_params({k: v for k, v in self.values.items() if k in P.ALL_PARAMS})
-        self.scenario = scen
+        scen = resolve({k: v for k, v in self.values.items() if k in SP.SIM_SPECS}, SP.SIM_SPECS)
+        self.sim_params = scen  # resolved (defaults filled in)
         self.sim = build_simulator(scen)
         self.sim.reset(np.asarray(self.values["initial_positions"]))
         self.sim.set_command_timeout(float(self.values["command_timeout_s"]))
@@ -100,7 +82,7 @@ class SimNode(Node):
         schedule_payload(self.sim, scen)
         self.add_on_set_parameters_callback(on_set([s for s in _SPECS if s.name in _LIVE], self._apply_changes))
         self.lockstep = self.values["timing_mode"] == "lockstep"
-        self.n_sub = scen.substeps
+        self.n_sub = settings.substeps(scen)
         self.names = sorted(OTHER_JOINTS + JOINT_NAMES)
         self.arm_idx = np.array([self.names.index(n) for n in JOINT_NAMES])
         self.rejected = 0
@@ -116,10 +98,13 @@ class SimNode(Node):
                                                event_callbacks=topics.QUIET_PUB)
         self.robot_state_pub = self.create_publisher(AssemblyState, topics.ROBOT_STATE, 10,
                                                      event_callbacks=topics.QUIET_PUB)
-        self.description_pub = self.create_publisher(String, topics.ROBOT_DESCRIPTION, topics.LATCHED_QOS,
+        self.description_pub = self.create_publisher(String, topics.SIM_DESCRIPTION, topics.LATCHED_QOS,
                                                      event_callbacks=topics.QUIET_PUB)
+        # the whole robot's description and /tf, as the real robot's bridge embeds robot_state_publisher
+        self.tf = (TfPublisher(self, robot_description(resolve_mesh_uris(str(self.values["mesh_uris"]))),
+                               only_when_subscribed=True) if self.values["publish_tf"] else None)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10, event_callbacks=topics.QUIET_PUB)
-        self.description = reduced_urdf(scen.model_options(payload=True), visuals=True)
+        self.description = reduced_urdf(settings.model_options(scen, payload=True), visuals=True)
         self.description_pub.publish(String(data=self.description))
         self.create_subscription(JointCommand, topics.JOINT_COMMAND, self._on_command, topics.STREAM_QOS)
         self.create_subscription(Empty, topics.SUPPRESS_GRAVITY, self._on_suppress, 10,
@@ -138,10 +123,9 @@ class SimNode(Node):
         self.create_subscription(Bool, topics.SIM_ESTOP, self._on_estop, 10, event_callbacks=topics.QUIET_SUB)
         self.create_subscription(Bool, topics.SIM_CUFF, self._on_cuff, 10, event_callbacks=topics.QUIET_SUB)
         self.create_subscription(Bool, topics.SIM_ERROR, self._on_error, 10, event_callbacks=topics.QUIET_SUB)
-        self.wall0 = time.monotonic()
-        self.steps = 0
+        self.pacer = RealTimePacer(self.sim.backend.dt, time.monotonic())
         self.state_publishes = 0
-        self._diag_last = (self.wall0, 0, 0.0, 0)  # (wall [s], steps, sim time [s], state publishes)
+        self._diag_last = Window(self.pacer.wall0, 0, 0.0, 0)
         self._last_msg = None
         self._publish_robot_state()
         self.create_timer(1.0 / ROBOT_STATE_RATE_HZ, self._publish_robot_state)
@@ -278,7 +262,7 @@ class SimNode(Node):
     def _advance(self, n: int) -> None:
         for _ in range(n):
             self.sim.physics_step()
-        self.steps += n
+        self.pacer.ran(n)
         for text in self.sim.events:
             self.get_logger().warning(text)
         self.sim.events.clear()
@@ -287,12 +271,7 @@ class SimNode(Node):
 
     def _catch_up(self) -> None:
         """Real time: run the physics steps due by the wall clock."""
-        target = int((time.monotonic() - self.wall0) / self.sim.backend.dt)
-        todo = target - self.steps
-        if todo > 200:  # fell behind by > 0.2 s (e.g. suspended): skip ahead instead of racing
-            self.steps += todo - 200
-            todo = 200
-        self._advance(max(todo, 0))
+        self._advance(self.pacer.due(time.monotonic()))
 
     def _on_realtime_tick(self) -> None:
         self._catch_up()
@@ -321,6 +300,8 @@ class SimNode(Node):
         q, qd = self.sim.measure()
         self._fill(self._state_msg, self._state_views, stamp, q, qd)
         self.state_pub.publish(self._state_msg)
+        if self.tf is not None:
+            self.tf.update(self.names, self._state_views[0], stamp)
         self.state_publishes += 1
         self._last_msg = self._state_msg
         if self.values["publish_ground_truth"] and self.truth_pub.get_subscription_count() > 0:
@@ -329,7 +310,7 @@ class SimNode(Node):
             self.truth_pub.publish(self._truth_msg)
 
     def _republish(self) -> None:
-        if self.steps == 0 and self._last_msg is not None:
+        if self.pacer.steps == 0 and self._last_msg is not None:
             self.clock_pub.publish(self._clock_msg)
             self.state_pub.publish(self._last_msg)
 
@@ -342,51 +323,13 @@ class SimNode(Node):
 
     def diagnostic_status(self) -> DiagnosticStatus:
         """The sim's status since the last call: rates over that window, counts since start."""
-        now = time.monotonic()
-        wall0, steps0, t0, pubs0 = self._diag_last
-        self._diag_last = (now, self.steps, self.sim.time, self.state_publishes)
-        window = max(now - wall0, 1e-9)
-        rate = (self.steps - steps0) / window  # [steps/s]
-        rtf = (self.sim.time - t0) / window
-        want = 1.0 / self.sim.backend.dt
-        sim = self.sim
-        if not sim.gravity_compensation and sim.settings.gravity_compensation:
-            gc = "suppressed"
-        else:
-            gc = "on" if sim.settings.gravity_compensation else "off"
-        rejected_cmd = self.rejects.total(topics.JOINT_COMMAND)
-        values = {
-            "timing mode": self.values["timing_mode"],
-            "physics rate [steps/s]": f"{rate:.1f}",
-            "physics rate wanted [steps/s]": f"{want:g}" if not self.lockstep else "paced by commands (lockstep)",
-            "real-time factor": f"{rtf:.3f}",
-            "state rate [msg/s]": f"{(self.state_publishes - pubs0) / window:.1f}",
-            "sim time [s]": f"{sim.time:.3f}",
-            "enabled": str(bool(sim.enabled)).lower(),
-            "mode": sim.mode,
-            "stopped": str(bool(sim.stopped)).lower(),
-            "e-stop button": {0: "unpressed", 1: "pressed", 3: "released"}.get(int(sim.estop_button), "unknown"),
-            "bridge_safe_cmd (torques executed as velocities)": str(bool(sim.settings.bridge_safe_cmd)).lower(),
-            "gravity compensation": gc,
-            "commands received": str(self.received),
-            "commands accepted": str(self.received - rejected_cmd),
-            "commands rejected": str(rejected_cmd),
-            "command timeouts": str(sim.timeouts),
-            "command timeout [s]": f"{sim.command_timeout_s:g}",
-            "steps with motor torque at its limit": str(sim.saturated_steps),
-        }
-        for (source, reason), n in sorted(self.rejects.counts.items()):
-            values[f"rejected {source}: {reason}"] = str(n)
-        level, message = DiagnosticStatus.OK, "ok"
-        if not self.lockstep and rate < MIN_RATE_SHARE * want:
-            level = DiagnosticStatus.WARN
-            message = f"physics behind real time: {rate:.0f} of {want:g} steps/s"
-        elif sim.stopped:
-            level, message = DiagnosticStatus.WARN, "stopped (set_super_stop or e-stop): reset, then enable"
-        elif not sim.enabled:
-            message = "disabled: commands are ignored"
-        return DiagnosticStatus(level=level, name="baxter_sim: right arm", message=message,
-                                hardware_id="baxter_sim", values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        now = Window(time.monotonic(), self.pacer.steps, self.sim.time, self.state_publishes)
+        st = sim_status(self.sim, self._diag_last, now, self.lockstep, str(self.values["timing_mode"]), self.received,
+                        self.rejects.counts, topics.JOINT_COMMAND)
+        self._diag_last = now
+        return DiagnosticStatus(level=st.level, name="baxter_sim: right arm", message=st.message,
+                                hardware_id="baxter_sim",
+                                values=[KeyValue(key=k, value=v) for k, v in st.values.items()])
 
     def _publish_diagnostics(self) -> None:
         msg = DiagnosticArray(status=[self.diagnostic_status()])

@@ -56,9 +56,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, TORQUE_LIMITS, joint_vector, per_joint
-from baxter_dac.params import COMMAND_TIMEOUT_RANGE_S
+from baxter_model.errors import ConfigError
+from baxter_model.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, TORQUE_LIMITS, joint_vector, per_joint
 from baxter_sim.backend import PhysicsBackend
 from baxter_sim.command import (
     RAW_POSITION_MODE,
@@ -66,6 +65,7 @@ from baxter_sim.command import (
     VELOCITY_MODE,
     parse_command,
 )
+from baxter_sim.params import COMMAND_TIMEOUT_RANGE_S
 
 TORQUE = "torque"
 POSITION = "position"

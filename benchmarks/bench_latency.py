@@ -29,7 +29,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "test"))
-from baxter_dac.ros.env import localhost_env  # noqa: E402
+from baxter_model.ros.env import localhost_env  # noqa: E402
 
 for k, v in localhost_env().items():
     os.environ.setdefault(k, v)
@@ -38,10 +38,11 @@ import rclpy  # noqa: E402
 from rosutil import NodeProcess, spin_for, spin_until  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.pick_and_place import default_trajectory  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
-from baxter_dac.ros.convert import s_to_stamp, trajectory_to_msg  # noqa: E402
+from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
+from baxter_model.ros.stamps import s_to_stamp  # noqa: E402
 
 
 def cpu_s(pid: int) -> float:

@@ -24,12 +24,12 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.recording.mcap_io import read_run
-from baxter_dac.ros import topics
-from baxter_dac.ros.env import localhost_env
 from baxter_dac.runner import Runner
 from baxter_dac.scenario import Scenario
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros import topics
+from baxter_model.ros.env import localhost_env
 
 
 def ping_pong(rounds: int) -> float:

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
-from baxter_dac.ros.env import localhost_env  # noqa: E402
+from baxter_model.ros.env import localhost_env  # noqa: E402
 
 for k, v in localhost_env().items():
     os.environ.setdefault(k, v)
@@ -25,10 +25,10 @@ from baxter_core_msgs.msg import JointCommand  # noqa: E402
 from rosutil import NodeProcess, spin_until  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.recording.mcap_io import topic_info  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
 from baxter_dac.ros.convert import s_to_stamp  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
 
 
 def main() -> None:

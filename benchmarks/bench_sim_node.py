@@ -28,7 +28,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
-from baxter_dac.ros import topics
+from baxter_model.ros import topics
 
 
 def _spin(ex: SingleThreadedExecutor, seconds: float) -> None:

@@ -6,7 +6,7 @@ rotates every sample) so that machine load hits them alike:
 
 * DAC variants, on the recorded inputs of a DAC closed-loop run of ``bench_nominal.yaml`` (601 samples,
   replayed ``--rounds`` times): ``DecentralizedAdaptiveController.step`` (checks its inputs),
-  ``.step_unchecked`` (the fast path for pre-validated arrays), ``lean numpy`` (the same law written as a
+  ``.law`` (the fast path for pre-validated arrays), ``lean numpy`` (the same law written as a
   plain function over prebuilt (5, 7) gain matrices, with the same checks: shapes, finite inputs,
   anti-windup, clamp, finite output), ``before`` (the implementation this package had before issue 9,
   verbatim) and, when numba is installed, ``numba kernel`` (the same law and checks compiled, called
@@ -35,11 +35,11 @@ import pinocchio as pin
 
 from baxter_dac.assembly import make_controller
 from baxter_dac.controllers.dac import DacGains, DecentralizedAdaptiveController
-from baxter_dac.errors import NonFiniteError, ShapeError
 from baxter_dac.params import CONTROLLER_TYPES
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import build_simulator, run_episode
-from baxter_sim.model import ArmModel
+from baxter_model.errors import NonFiniteError, ShapeError
+from baxter_model.pinocchio_model import ArmModel
 from baxter_sim.mujoco_backend import MujocoBackend
 
 NOMINAL = "bench_nominal.yaml"
@@ -109,7 +109,7 @@ class BeforeDac:
     def step(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN201
         """One period; returns the clamped τ [N·m] (7,)."""
         from baxter_dac.controllers.base import check_dt
-        from baxter_dac.joints import joint_vector
+        from baxter_model.joints import joint_vector
 
         q, qd, q_r, qd_r, qdd_r = (joint_vector(v, n) for v, n in zip(
             (q, qd, q_r, qd_r, qdd_r), ("q", "qd", "q_r", "qd_r", "qdd_r"), strict=True))
@@ -275,13 +275,14 @@ def main() -> int:
     dac_checked = DecentralizedAdaptiveController(gains, limits)
     dac_fast = DecentralizedAdaptiveController(gains, limits)
     lean, before = LeanNumpyDac(gains, limits), BeforeDac(gains, limits)
-    variants = {"DAC step (checked)": dac_checked, "DAC step_unchecked (fast path)": dac_fast,
+    variants = {"DAC step (checked)": dac_checked, "DAC law (fast path)": dac_fast,
                 "lean numpy, same checks": lean, "before (pre-issue-9 step)": before}
     nb = numba_dac(gains, limits)
     if nb is not None:
         variants["numba kernel, same checks"] = nb
     steppers = [v.step for v in variants.values()]
-    steppers[1] = getattr(dac_fast, "step_unchecked", dac_fast.step)  # (runs on older checkouts too)
+    # the fast path: law() (step_unchecked on older checkouts)
+    steppers[1] = getattr(dac_fast, "law", None) or getattr(dac_fast, "step_unchecked", dac_fast.step)
     gc.disable()
     try:
         us = interleaved(steppers, [v.reset for v in variants.values()], inputs, dt, args.rounds)

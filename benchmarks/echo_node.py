@@ -16,11 +16,11 @@ from baxter_core_msgs.msg import JointCommand
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from baxter_dac.errors import BaxterDacError
-from baxter_dac.joints import JOINT_NAMES
-from baxter_dac.ros import topics
 from baxter_dac.ros.convert import arm_state
-from baxter_dac.ros.main import run_node
+from baxter_model.errors import BaxterDacError
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros import topics
+from baxter_model.ros.main import run_node
 
 
 class EchoNode(Node):

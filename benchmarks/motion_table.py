@@ -13,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 from baxter_dac.assembly import make_controller
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.metrics import compute_metrics
 from baxter_dac.pick_and_place import MOTIONS, joint_ranges_deg, motion_trajectory
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import run_episode
+from baxter_model.joints import JOINT_NAMES
 
 SHORT = [n.removeprefix("right_").upper() for n in JOINT_NAMES]
 

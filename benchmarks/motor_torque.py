@@ -16,9 +16,9 @@ import argparse
 import numpy as np
 
 from baxter_dac.metrics import compute_metrics
-from baxter_dac.paths import config_dir
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import run_episode
+from baxter_model.paths import config_dir
 from baxter_sim.build import build_simulator
 
 

@@ -1,4 +1,4 @@
-# The same pick-and-place 1.5 times faster (trajectory.time_scale 1.5).
+# The same pick-and-place 1.4 times faster (trajectory.time_scale 1.4: at 1.5 S1 would need 1.598 rad/s, above its 1.5 rad/s limit).
 # Benchmark scenario (baxter-dac bench): every controller of the matrix runs on it; the
 # controller.type below is only the default for `baxter-dac simulate`. Layered on top of
 # gains_file (dac_table2.yaml); everything not set here has the default of
@@ -8,10 +8,10 @@
   ros__parameters:
     scenario:
       name: bench_fast
-      description: "pick-and-place 1.5x faster"
+      description: "pick-and-place 1.4x faster"
     gains_file: dac_table2.yaml
     controller:
       type: dac
     seed: 0
     trajectory:
-      time_scale: 1.5
+      time_scale: 1.4

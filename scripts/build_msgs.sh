@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# Build the in-tree interface packages msgs/baxter_core_msgs and msgs/control_msgs (a subset:
+# Build the in-tree interface packages msgs/baxter_core_msgs, msgs/tf2_msgs (TFMessage) and msgs/control_msgs (a subset:
 # FollowJointTrajectory and its messages) into the project venv.
 #
 # Usage: scripts/build_msgs.sh [VENV]        (VENV defaults to <repo>/.venv)
 #
-# The packages are named here explicitly (control_msgs carries a COLCON_IGNORE so that a colcon
+# The packages are named here explicitly (control_msgs and tf2_msgs carry a COLCON_IGNORE so that a colcon
 # workspace on a real Jazzy install never builds it over apt's control_msgs; the copy made here
 # drops that marker). They are copied to VENV/msgs_ws/src and built there with colcon
 # (--merge-install) with VENV itself as the install base, i.e. exactly the
@@ -34,7 +34,7 @@ VENV="$(cd "$VENV_ARG" && pwd)"
 PY="$VENV/bin/python"
 [[ -x "$PY" ]] || die "'$PY' not found: '$VENV' is not a venv"
 
-PKGS=(baxter_core_msgs control_msgs)
+PKGS=(baxter_core_msgs control_msgs tf2_msgs)
 for PKG in "${PKGS[@]}"; do
   [[ -f "$REPO/msgs/$PKG/package.xml" ]] || die "package source '$REPO/msgs/$PKG' not found"
 done
@@ -83,6 +83,7 @@ msg = JointCommand(mode=JointCommand.TORQUE_MODE, command=[1.5], names=["right_s
 assert deserialize_message(serialize_message(msg), JointCommand) == msg
 from baxter_core_msgs.srv import SolvePositionIK
 from control_msgs.action import FollowJointTrajectory
+from tf2_msgs.msg import TFMessage
 goal = FollowJointTrajectory.Goal()
 goal.trajectory.joint_names = ["right_s0"]
 assert deserialize_message(serialize_message(goal), FollowJointTrajectory.Goal) == goal

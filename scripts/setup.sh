@@ -30,6 +30,14 @@ import sys
 sys.exit(0 if sys.version_info >= (3, 11) else 1)
 PY
 command -v c++ >/dev/null && command -v cc >/dev/null || apt_install build-essential
+# A PostgreSQL server: test/test_tune.py starts one (in a temporary directory) for the scale-out test.
+if ! compgen -G "/usr/lib/postgresql/*/bin/initdb" >/dev/null && ! command -v initdb >/dev/null; then
+  if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
+    apt_install postgresql
+  else
+    log "no PostgreSQL server found: the tuning-on-PostgreSQL test will fail (sudo apt-get install postgresql)"
+  fi
+fi
 
 if [[ ! -x "$VENV/bin/python" ]]; then
   log "creating $VENV"

@@ -10,8 +10,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from baxter_dac.ros.env import localhost_env
 from baxter_dac.runner import write_param_file
+from baxter_model.ros.env import localhost_env
 
 
 class NodeProcess:
@@ -78,7 +78,7 @@ def stream_states(node, ex, pub, q, seconds: float) -> None:  # noqa: ANN001
     """Publish the right-arm state ``q`` at rest, stamped now, about every 10 ms for ``seconds``."""
     from sensor_msgs.msg import JointState
 
-    from baxter_dac.joints import JOINT_NAMES
+    from baxter_model.joints import JOINT_NAMES
 
     end = node.get_clock().now().nanoseconds + seconds * 1e9
     while node.get_clock().now().nanoseconds < end:

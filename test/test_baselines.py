@@ -14,12 +14,12 @@ from baxter_dac.bench import run_matrix, write_reports
 from baxter_dac.controllers.acp import AdaptivePayloadController
 from baxter_dac.controllers.ctc import ComputedTorqueController
 from baxter_dac.controllers.tde import TimeDelayEstimationController
-from baxter_dac.errors import ConfigError
 from baxter_dac.metrics import compute_metrics
-from baxter_dac.paths import config_dir
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import run_episode
-from baxter_sim.model import ArmModel
+from baxter_model.errors import ConfigError
+from baxter_model.paths import config_dir
+from baxter_model.pinocchio_model import ArmModel
 
 #: Bound on the worst joint's max|e| after 1.5 s [deg] on bench_nominal, the wide pick-and-place (measured:
 #: ctc 1.74, ctc_model_error 1.82, ctc_nominal 1.74, tde 1.39, acp 0.50; the CTCs are limited by the
@@ -173,3 +173,24 @@ def test_tuned_dac_at_1khz_tracks_a_heldout_motion_within_a_tenth_of_a_degree() 
     """At 1 kHz the tuned DAC (dac_tuned_1khz.yaml) tracks the held-out reach with 1 kg to ≤ 0.1° after 1.5 s."""
     s = Scenario.load("heldout_1khz_reach_1kg.yaml")
     assert max(_metrics("dac_tuned", s)["max_abs_error_after_1_5s_deg"]) <= 0.1
+
+
+@pytest.mark.parametrize("kind", ["dac", "pid", "tde", "ctc", "acp"])
+def test_every_law_is_validated_by_the_base_class_once(kind: str) -> None:
+    """step() refuses a 6-joint, a NaN and a dt of 0 input for every law with the field named (base class)."""
+    from baxter_dac.scenario import Scenario
+    from baxter_model.errors import ConfigError, NonFiniteError, ShapeError
+
+    ctrl = make_controller(kind, Scenario.load())
+    z = np.zeros(7)
+    q = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+    assert np.all(np.isfinite(ctrl.step(q, z, q, z, z, 0.01)))
+    with pytest.raises(ShapeError, match="qd_r"):
+        ctrl.step(q, z, q, z[:6], z, 0.01)
+    bad = q.copy()
+    bad[3] = np.nan
+    with pytest.raises(NonFiniteError, match="q_r"):
+        ctrl.step(q, z, bad, z, z, 0.01)
+    with pytest.raises(ConfigError, match="dt"):
+        ctrl.step(q, z, q, z, z, 0.0)
+    assert "step" not in vars(type(ctrl))  # the law implements only its equations (law), not the checks

@@ -14,7 +14,7 @@ REPO = Path(__file__).resolve().parents[1]
 PKG = "baxter_dac"
 # What a user's workspace clone needs of the package (msgs/ is COLCON_IGNOREd anyway).
 PKG_FILES = ["package.xml", "setup.py", "setup.cfg"]
-PKG_DIRS = ["resource", "baxter_dac", "baxter_sim", "config", "launch"]
+PKG_DIRS = ["resource", "baxter_model", "baxter_dac", "baxter_sim", "config", "launch", "layouts", "moveit"]
 
 
 def console_scripts() -> list[str]:

@@ -10,9 +10,9 @@ pytest.importorskip("baxter_core_msgs.msg")
 import rclpy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.ros.collector import CollectorNode  # noqa: E402
 from baxter_dac.ros.convert import s_to_stamp  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
 
 
 def _js(stamp: float) -> JointState:

@@ -9,9 +9,9 @@ import pytest
 
 from baxter_dac.controllers import DacGains, DecentralizedAdaptiveController, PidController, PidGains
 from baxter_dac.controllers.dac import BOUND_NAMES, BOUND_OFF, GAIN_NAMES, SIGMA_NAMES, TABLE2
-from baxter_dac.errors import BaxterDacError, ConfigError, NonFiniteError, ShapeError
 from baxter_dac.params import read_param_file
-from baxter_dac.paths import config_dir
+from baxter_model.errors import BaxterDacError, ConfigError, NonFiniteError, ShapeError
+from baxter_model.paths import config_dir
 
 RNG = np.random.default_rng(7)
 
@@ -217,7 +217,7 @@ class _ReferenceDac:
 @pytest.mark.parametrize("anti_windup", [True, False])
 @pytest.mark.parametrize("dt", [0.01, 0.001])
 def test_fast_step_equals_the_reference_implementation(anti_windup: bool, dt: float) -> None:
-    """On random inputs with saturation and anti-windup, step and step_unchecked equal the reference to 1e-13."""
+    """On random inputs with saturation and anti-windup, step and law equal the reference to 1e-13."""
     rng = np.random.default_rng(11)
     scale = rng.uniform(0.5, 2.0, 7)
     init = {n: rng.normal(0.0, 0.5, 7) for n in ("f0", "k1_0", "k2_0", "z1_0", "z2_0")}
@@ -232,7 +232,7 @@ def test_fast_step_equals_the_reference_implementation(anti_windup: bool, dt: fl
         x = [rng.normal(0.0, amp, 7) for _ in range(5)]
         tau_ref, sat_ref, sig_ref, unsat_ref = ref.step(*x, dt)
         tau_c = checked.step(*x, dt)
-        tau_f = fast.step_unchecked(*x, dt)
+        tau_f = fast.law(*x, dt)
         n_sat += int(sat_ref.sum())
         for tau in (tau_c, tau_f):
             np.testing.assert_allclose(tau, tau_ref, rtol=0, atol=1e-13)

@@ -12,7 +12,7 @@ from baxter_dac.execution_monitor import (
     Execution,
     ExecutionMonitor,
 )
-from baxter_dac.joints import QD_LIMITS, TORQUE_LIMITS
+from baxter_model.joints import QD_LIMITS, TORQUE_LIMITS
 
 DT = 0.01
 

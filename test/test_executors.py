@@ -7,8 +7,8 @@ import json
 import pytest
 
 from baxter_dac.bench import run_matrix, write_reports
-from baxter_dac.errors import ConfigError
 from baxter_dac.executors import map_tasks
+from baxter_model.errors import ConfigError
 
 #: Fields of a cell that are measured times, not results (they differ from run to run).
 TIMES = ("step_us_median", "step_us_p99")

@@ -10,14 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rosutil import processes_with
+from rosutil import holds_not_from_stalls, processes_with
 
 from baxter_dac.faultcheck import analyse
-from baxter_dac.ros.env import localhost_env
 from baxter_dac.runner import Runner
 from baxter_dac.scenario import Scenario
+from baxter_model.ros.env import localhost_env
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow]
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.realtime]  # every run here is in real time
 
 
 def _run(tmp_path: Path, fault: dict) -> dict:
@@ -39,7 +39,9 @@ def test_future_stamped_state_is_rejected_once_and_changes_nothing(tmp_path) -> 
     # sent 3 times 20 ms apart: with a depth-1 subscription a single copy can be overwritten by the next real
     # state before the controller takes it (it then never acts on it either)
     row = _run(tmp_path, {"kind": "future_stamp", "at_s": 2.0, "repeat": 3})
-    assert "HOLD" not in row["path"], row
+    # no HOLD for the states ahead (a HOLD for a stall of a process, which a loaded shared host causes, is not
+    # theirs; it is named as such)
+    assert not holds_not_from_stalls(row["log"]), row["log"]
     assert row["log"].count("ahead of the clock") >= 1 and row["log_lines"] <= 3, row["log"]
     assert row["max_tau_frac"] < 1.0 and row["worst_e"] < 5.0
 

@@ -16,11 +16,12 @@ from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rosutil import NodeProcess, holds_not_from_stalls, spin_for, spin_until  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
-from baxter_dac.ros.convert import s_to_duration, trajectory_to_msg  # noqa: E402
+from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
 from baxter_dac.trajectory import JointTrajectory  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
+from baxter_model.ros.stamps import s_to_duration
 
 pytestmark = pytest.mark.ros
 Result = FollowJointTrajectory.Result

@@ -18,11 +18,12 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
-from baxter_dac.ros.convert import s_to_stamp, trajectory_to_msg  # noqa: E402
+from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
 from baxter_dac.trajectory import JointTrajectory  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
+from baxter_model.ros.stamps import s_to_stamp
 
 pytestmark = pytest.mark.ros
 
@@ -160,8 +161,8 @@ import sys, rclpy
 from rclpy.action import ActionClient
 from control_msgs.action import FollowJointTrajectory
 from trajectory_msgs.msg import JointTrajectoryPoint
-from baxter_dac.joints import JOINT_NAMES
-from baxter_dac.ros.convert import s_to_duration
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros.stamps import s_to_duration
 n = int(sys.argv[1])
 rclpy.init()
 node = rclpy.create_node("huge_goal_sender")
@@ -187,7 +188,7 @@ def test_a_huge_action_goal_is_refused_without_a_gap_in_the_commands(tmp_path, r
     import subprocess
     import sys
 
-    from baxter_dac.ros.env import localhost_env
+    from baxter_model.ros.env import localhost_env
 
     pytest.importorskip("control_msgs.action")
     node, ex = ros
@@ -249,7 +250,7 @@ def test_a_huge_parameter_request_is_refused_without_a_gap_in_the_commands(tmp_p
 
     from rcl_interfaces.srv import GetParameters
 
-    from baxter_dac.ros.env import localhost_env
+    from baxter_model.ros.env import localhost_env
 
     node, ex = ros
     arrivals: list[float] = []  # [s] the controller's publish times of its commands

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from baxter_dac.input_health import (
     JUMP_REPORT_S,
+    NSEC_PER_S,
     RESOLUTION_WINDOW,
     ClockMonitor,
     ClockVerdict,
@@ -80,3 +83,71 @@ def test_starvation_needs_the_window_and_the_count() -> None:
     for i in range(4):
         few.rejected("x", 0.5 * i)
     assert few.cause(10.0) is None
+
+
+def test_sim_clock_is_the_newer_of_both_clocks_and_refuses_a_negative_sample() -> None:
+    """SimClock: the own reader's newest usable sample or rclpy's clock, whichever is newer; -5 s is refused."""
+    from baxter_dac.input_health import ClockMonitor, ClockVerdict, SimClock
+
+    c = SimClock(ClockMonitor(0.01, 0.02))
+    assert c.now(3.0) == 3.0 and c.waiting_for_first(0.0) and not c.waiting_for_first(0.001)
+    c.take(5, 0)
+    assert c.now(3.0) == 5.0 and c.now(6.0) == 6.0 and not c.waiting_for_first(0.0)
+    judged = c.take(-5, 0)
+    assert judged.verdict is ClockVerdict.NEGATIVE and c.now(3.0) == 5.0
+
+
+# ----- each judgement's record and the exact edges (mutation survivors) -----
+def test_each_clock_judgement_carries_its_verdict_time_and_text() -> None:
+    """Refusals: NaN time and the reason; OK: the time, no text; jumps: the time and both ends in the text."""
+    m = ClockMonitor(0.01, 0.02)
+    neg = m.judge(-5, 7)
+    assert neg.verdict is ClockVerdict.NEGATIVE and math.isnan(neg.t_s) and not neg.usable
+    assert neg.text == ("/clock sample with a negative time (-5 s, 7 ns) ignored (a second clock source, a replay, "
+                        "a simulator restarting near 0?)")
+    bad = m.judge(1, NSEC_PER_S)
+    assert bad.verdict is ClockVerdict.MALFORMED and math.isnan(bad.t_s) and not bad.usable
+    assert bad.text == "/clock sample with nanosec = 1000000000 (expected 0..999999999) ignored"
+    ok = m.judge(10, 500_000_000)
+    assert (ok.verdict, ok.t_s, ok.text, ok.usable) == (ClockVerdict.OK, 10.5, "", True)
+    fwd = m.judge(12, 0)
+    assert (fwd.verdict, fwd.t_s) == (ClockVerdict.JUMP_FORWARD, 12.0) and fwd.usable
+    assert fwd.text == "/clock jumped forward by 1.500 s (from 10.500 s to 12.000 s)"
+    back = m.judge(11, 0)
+    assert (back.verdict, back.t_s) == (ClockVerdict.JUMP_BACK, 11.0) and back.usable
+    assert back.text == "/clock jumped back by 1.000 s (from 12.000 s to 11.000 s)"
+    same = m.judge(11, 0)
+    assert (same.verdict, same.t_s) == (ClockVerdict.OK, 11.0)
+
+
+def test_a_forward_step_of_exactly_the_report_threshold_is_not_a_jump() -> None:
+    """A step of exactly JUMP_REPORT_S is the clock running (OK); the resolution counts it."""
+    m = ClockMonitor(0.01, 0.02)
+    m.judge(10, 0)
+    assert m.judge(10 + int(JUMP_REPORT_S), 0).verdict is ClockVerdict.OK
+
+
+def test_the_resolution_window_keeps_only_the_last_steps() -> None:
+    """After coarse steps, RESOLUTION_WINDOW fine ones make the clock fine again (old steps forgotten)."""
+    m = ClockMonitor(0.01, 0.02)
+    t = 0
+    for _ in range(RESOLUTION_WINDOW):
+        t += 100_000_000  # 0.1 s steps: coarse
+        m.judge(*divmod(t, NSEC_PER_S))
+    assert m.coarse() is not None
+    for _ in range(RESOLUTION_WINDOW):
+        t += 10_000_000  # 10 ms steps
+        m.judge(*divmod(t, NSEC_PER_S))
+    assert m.coarse() is None and m.resolution_s == pytest.approx(0.01)
+
+
+def test_a_clock_exactly_as_coarse_as_allowed_is_fine() -> None:
+    """A median step exactly max(future_tolerance_s, 2 dt) is not coarse; the text says what to do otherwise."""
+    m = ClockMonitor(0.25, 0.5)  # 2 dt = 0.5 = tolerance (exact in binary)
+    for k in range(RESOLUTION_WINDOW + 1):
+        m.judge(k // 2, 500_000_000 * (k % 2))
+    assert m.resolution_s == 0.5 and m.coarse() is None
+    m2 = ClockMonitor(0.25, 0.5)
+    for k in range(RESOLUTION_WINDOW + 1):
+        m2.judge(k, 0)
+    assert m2.coarse().endswith("publish /clock at the control rate, or run without use_sim_time")

@@ -10,7 +10,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("baxter_dac", "baxter_sim")
+PACKAGES = ("baxter_model", "baxter_sim", "baxter_dac")
 #: The offline application layer (issue 8): nothing below it may import these.
 APPLICATION = ("scenario", "simulate", "bench", "claims", "runner", "report", "cli", "tune", "replay", "assembly",
                "executors")
@@ -102,25 +102,66 @@ def test_controllers_import_no_application_module() -> None:
 
 
 def test_controllers_import_nothing_above_the_model_layer() -> None:
-    """controllers/ depends only on errors, joints, other controllers and baxter_sim's model/urdf (no sim, no ROS)."""
+    """controllers/ depends only on baxter_model and other controllers (no simulator, no ROS, no application)."""
     g = import_graph()
-    allowed_prefix = ("baxter_dac.controllers", "baxter_dac.errors", "baxter_dac.joints", "baxter_sim.model",
-                      "baxter_sim.urdf", "baxter_sim")
     for m, deps in g.items():
         if m.startswith("baxter_dac.controllers"):
-            assert all(d.startswith(allowed_prefix) and d not in ("baxter_sim.simulator", "baxter_sim.sim_node")
+            assert all(d.startswith(("baxter_dac.controllers", "baxter_model")) and ".ros" not in d
                        for d in deps), (m, deps)
 
 
 def test_import_graph_has_no_cycle() -> None:
-    """The import graph of baxter_dac/ and baxter_sim/ has no cycle at all."""
+    """The import graph of baxter_model/, baxter_sim/ and baxter_dac/ has no cycle at all."""
     cycle = find_cycle(import_graph())
     assert cycle is None, " -> ".join(cycle)
 
 
-def test_baxter_sim_imports_no_controller_and_no_offline_app() -> None:
-    """baxter_sim imports no controller (baxter_dac.controllers.*) and no offline-app module (simulate, bench, ...)."""
+def test_the_model_layer_imports_neither_package_above_it() -> None:
+    """baxter_model imports nothing of baxter_sim or baxter_dac (it is the bottom layer)."""
     g = import_graph()
-    bad = {m: sorted(d for d in deps if d.startswith("baxter_dac.controllers") or (_is_app(d) and d != "baxter_dac.scenario"))
-           for m, deps in g.items() if m.startswith("baxter_sim")}
+    bad = {m: sorted(d for d in deps if not d.startswith("baxter_model")) for m, deps in g.items()
+           if m.startswith("baxter_model")}
     assert {m: d for m, d in bad.items() if d} == {}
+
+
+def test_baxter_sim_imports_only_the_model_layer() -> None:
+    """baxter_sim imports nothing of baxter_dac (scenario included): only baxter_model and itself."""
+    g = import_graph()
+    bad = {m: sorted(d for d in deps if d.startswith("baxter_dac")) for m, deps in g.items()
+           if m.startswith("baxter_sim")}
+    assert {m: d for m, d in bad.items() if d} == {}
+
+
+def test_the_pure_core_imports_no_ros() -> None:
+    """Modules outside a ``ros`` package, the recording package and the applications import no rclpy module."""
+    ros_free = [p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")
+                if "ros" not in p.relative_to(ROOT).parts and "recording" not in p.relative_to(ROOT).parts
+                and p.stem not in (*APPLICATION, "sim_node", "preflight")]
+    offenders = []
+    for path in ros_free:
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            if any(n.split(".")[0] in ("rclpy", "rosidl_runtime_py") or n.endswith("_msgs.msg") for n in names):
+                offenders.append(f"{path.relative_to(ROOT)}: {names}")
+    assert offenders == []
+
+
+def test_function_level_first_party_imports_are_few_and_explained() -> None:
+    """At most 5 imports of the project's own modules inside functions, each with a comment on its line or above."""
+    found = []
+    for pkg in PACKAGES:
+        for path in (ROOT / pkg).rglob("*.py"):
+            lines = path.read_text().splitlines()
+            for node in ast.walk(ast.parse("\n".join(lines), str(path))):
+                if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    continue
+                for sub in ast.walk(node):
+                    mod = (sub.module or "") if isinstance(sub, ast.ImportFrom) else (
+                        sub.names[0].name if isinstance(sub, ast.Import) else None)
+                    if mod is None or not (mod.startswith(PACKAGES) or getattr(sub, "level", 0)):
+                        continue
+                    here, above = lines[sub.lineno - 1], lines[sub.lineno - 2].strip()
+                    found.append((f"{path.relative_to(ROOT)}:{sub.lineno}", "#" in here or above.startswith("#")))
+    assert len(found) <= 5, found
+    assert [where for where, commented in found if not commented] == []

@@ -7,12 +7,12 @@ import pytest
 
 from baxter_dac.assembly import make_controller
 from baxter_dac.controllers.base import Controller
-from baxter_dac.errors import BaxterDacError, ConfigError, NonFiniteError, TrajectoryError
-from baxter_dac.joints import TORQUE_LIMITS
-from baxter_dac.loop import LoopConfig, Mode, TrackingLoop, check_gain_change
+from baxter_dac.loop import LoopConfig, Mode, StateVerdict, TrackingLoop
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import build_simulator, run_episode
 from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import BaxterDacError, ConfigError, NonFiniteError, TrajectoryError
+from baxter_model.joints import TORQUE_LIMITS
 
 WRIST_BOUND = np.array([15.0, 15.0, 15.0, 15.0, 5.0, 5.0, 5.0])  # [N·m] peak after a resume (issue 8's goal)
 
@@ -94,7 +94,7 @@ def test_future_stamped_state_is_rejected_and_changes_nothing() -> None:
     h.run_until(2.0)
     q, qd = h.sim.measure()
     reason = h.loop.offer_state(q, qd, h.sim.time + 1e5, h.sim.time)
-    assert reason is not None and "ahead of the clock" in reason
+    assert reason.verdict is StateVerdict.AHEAD and "ahead of the clock" in reason.text
     h.run_until(6.0)
     assert set(h.modes()) == {Mode.ACTIVE}
     assert _worst(h.window(1.5, 6.0)) < 2.5
@@ -106,8 +106,8 @@ def test_older_stamp_is_rejected_while_the_sequence_is_fresh() -> None:
     h.run_until(1.0)
     q, qd = h.sim.measure()
     reason = h.loop.offer_state(q + 0.3, qd, h.sim.time - 0.5, h.sim.time)
-    assert reason is not None and "older than the last accepted" in reason
-    assert h.loop.offer_state(q, qd, h.sim.time - 1.0, h.sim.time) is not None
+    assert reason.verdict is StateVerdict.OLDER and "older than the last accepted" in reason.text
+    assert h.loop.offer_state(q, qd, h.sim.time - 1.0, h.sim.time).verdict is StateVerdict.OLDER
     h.run_until(3.0)
     assert set(h.modes()) == {Mode.ACTIVE}
 
@@ -171,7 +171,7 @@ def test_lone_jumped_state_is_rejected_and_tracking_continues() -> None:
     h.run_until(2.0)
     q, qd = h.sim.measure()
     reason = h.loop.offer_state(q + 0.3, qd, h.sim.time, h.sim.time)
-    assert reason is not None and "jumped" in reason
+    assert reason.verdict is StateVerdict.JUMP and "jumped" in reason.text
     h.run_until(6.0)
     assert set(h.modes()) == {Mode.ACTIVE}
     assert _worst(h.window(1.5, 6.0)) < 2.5
@@ -206,7 +206,7 @@ def test_flood_of_rejected_states_does_not_satisfy_the_staleness_check() -> None
     while h.sim.time < t_fault + 0.3:
         q, qd = h.sim.measure()
         for _ in range(30):
-            assert h.loop.offer_state(q, qd, h.sim.time + 50.0, h.sim.time) is not None
+            assert h.loop.offer_state(q, qd, h.sim.time + 50.0, h.sim.time).verdict is StateVerdict.AHEAD
         h.period(offer=False)
     hold = [r for r in h.rows if r[1] == Mode.HOLD]
     assert hold and hold[0][0] <= 1.0 + h.loop.cfg.state_timeout_s + 2 * h.dt
@@ -246,20 +246,6 @@ def test_trajectory_ending_in_the_past_is_rejected() -> None:
             h.loop.set_trajectory(JointTrajectory([0.0, 0.5], [h.q0, h.q0]), stamp, h.sim.time)
 
 
-def test_gain_change_beyond_the_factor_is_refused() -> None:
-    """A run-time change ×1000 is refused naming gain and joint; ×2 passes; from 0 only 0 passes (initial values too)."""
-    old = {"alpha1": np.full(7, 6000.0), "f0": np.zeros(7), "k1_0": np.full(7, 10.0)}
-    with pytest.raises(ConfigError, match=r"alpha1\[0\].*factor 2"):
-        check_gain_change(old, {"alpha1": np.full(7, 6e6)}, 2.0)
-    check_gain_change(old, {"alpha1": np.full(7, 12000.0), "f0": np.zeros(7), "k1_0": np.full(7, 20.0)}, 2.0)
-    with pytest.raises(ConfigError):
-        check_gain_change({"rho": np.zeros(7)}, {"rho": np.full(7, 1.0)}, 2.0)
-    with pytest.raises(ConfigError, match=r"k1_0\[0\]"):  # acts in the next period, so bounded as the rates
-        check_gain_change(old, {"k1_0": np.full(7, 1e12)}, 2.0)
-    with pytest.raises(ConfigError, match=r"f0\[0\]"):
-        check_gain_change(old, {"f0": np.full(7, 5.0)}, 2.0)
-
-
 def test_long_saturation_holds() -> None:
     """With torque limits far too low for the motion the law saturates; HOLD after saturation_timeout_s."""
     h = Harness({"controller.torque_limits": [0.05] * 7, "supervisor.path_tolerance": [3.0] * 7})
@@ -278,7 +264,7 @@ class _Poisoned(Controller):
     def reset(self) -> None:
         self.k = 0
 
-    def step(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN201
+    def law(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN201
         self.k += 1
         if self.k > self.after:
             raise NonFiniteError("adaptive signals would be non-finite")
@@ -330,15 +316,17 @@ def test_unstamped_or_negative_states_from_a_relay_are_rejected() -> None:
     h = Harness()
     h.run_until(1.0)
     q, qd = h.sim.measure()
-    assert "older" in h.loop.offer_state(q + 0.2, qd, 0.0, h.sim.time)
-    assert "negative" in h.loop.offer_state(q + 0.2, qd, -5.0, h.sim.time)
+    older = h.loop.offer_state(q + 0.2, qd, 0.0, h.sim.time)
+    assert older.verdict is StateVerdict.OLDER and "older" in older.text
+    negative = h.loop.offer_state(q + 0.2, qd, -5.0, h.sim.time)
+    assert negative.verdict is StateVerdict.NEGATIVE_STAMP and "negative" in negative.text
     h.run_until(3.0)
     assert set(h.modes()) == {Mode.ACTIVE}
 
 
 def test_hold_target_stays_within_the_joint_limits() -> None:
     """An arm measured past a soft joint limit is held at the limit (the robot refuses targets outside)."""
-    from baxter_dac.joints import Q_UPPER
+    from baxter_model.joints import Q_UPPER
 
     h = Harness()
     h.run_until(1.0)
@@ -353,7 +341,7 @@ def test_hold_target_stays_within_the_joint_limits() -> None:
 
 def test_late_first_point_too_far_to_reach_in_time_is_blended_in() -> None:
     """A trajectory whose first point (t = 0.05 s) is 1 rad away is entered through the blend, not a torque step."""
-    from baxter_dac.joints import Q_LOWER, Q_UPPER, QD_LIMITS
+    from baxter_model.joints import Q_LOWER, Q_UPPER, QD_LIMITS
 
     h = Harness({"duration_s": 6.0})
     h.run_until(2.0)
@@ -390,10 +378,10 @@ def test_same_stamp_with_other_values_is_reported_not_silently_dropped() -> None
     h.run_until(1.0)
     q, qd = h.sim.measure()
     t = h.sim.time + 1e-3
-    assert h.loop.offer_state(q, qd, t, t) is None
-    assert h.loop.offer_state(q, qd, t, t) == "repeat"
+    assert h.loop.offer_state(q, qd, t, t).accepted
+    assert h.loop.offer_state(q, qd, t, t).verdict is StateVerdict.REPEAT
     reason = h.loop.offer_state(q + 0.01, qd, t, t)
-    assert reason is not None and "two publishers" in reason
+    assert reason.verdict is StateVerdict.CONFLICT and reason.rejected and "two publishers" in reason.text
     assert np.array_equal(h.loop.measured[0], q)  # the first one stays
 
 
@@ -418,7 +406,7 @@ def test_law_time_follows_the_steps_spacing_off_the_control_rate() -> None:
     t = h.loop.last_now
     for spacing in [0.0077] * 5 + [0.0096] * 3:
         t += spacing
-        assert h.loop.offer_state(q, qd, t, t) is None
+        assert h.loop.offer_state(q, qd, t, t).accepted
         h.loop.update(t)
     assert dts == pytest.approx([0.0077] * 5 + [h.dt] * 3, abs=1e-12)
 
@@ -510,3 +498,148 @@ def test_lifting_an_inhibit_holds_where_the_arm_is_now() -> None:
     assert h.loop._hold_q is not None
     h.loop.set_inhibit(None, h.sim.time)
     assert h.loop._hold_q is None
+
+
+# ----- every supervisor threshold on both sides (issue 21): just inside accepted, just outside refused -----
+EPS = 1e-6  # relative margin either side of a threshold
+
+
+class Rig:
+    """The loop alone, fed by hand (no physics): a constant reference at the start posture, states made here."""
+
+    def __init__(self, **overrides: object) -> None:
+        self.scen = Scenario.load(None, dict(overrides))
+        self.cfg = LoopConfig.from_values(self.scen.params)
+        self.loop = TrackingLoop(make_controller("dac", self.scen), self.cfg)
+        self.dt = self.scen.control_dt
+        self.q0 = self.scen.trajectory().sample(0.0)[0]
+        self.loop.set_trajectory(JointTrajectory([0.0, 60.0], [self.q0, self.q0]), 0.0, 0.0)
+        self.t = 0.0  # [s] the loop's clock
+
+    def period(self, q: np.ndarray | None = None, qd: np.ndarray | None = None, dt: float | None = None):  # noqa: ANN201
+        """Advance the clock by ``dt`` (default one period), offer a state stamped now, run the period."""
+        self.t += self.dt if dt is None else dt
+        self.loop.offer_state(self.q0 if q is None else q, np.zeros(7) if qd is None else qd, self.t, self.t)
+        return self.loop.update(self.t)
+
+    def active(self, periods: int = 10) -> Rig:
+        for _ in range(periods):
+            self.period()
+        assert self.loop.mode == Mode.ACTIVE, self.loop.reason
+        return self
+
+
+@pytest.mark.parametrize(("scale", "accepted"), [(1 - EPS, True), (1 + EPS, False)])
+def test_future_tolerance_on_both_sides(scale: float, accepted: bool) -> None:
+    """A state stamped future_tolerance_s ahead (just inside) is taken; just beyond it is rejected as AHEAD."""
+    rig = Rig().active()
+    now = rig.t + rig.dt
+    offer = rig.loop.offer_state(rig.q0, np.zeros(7), now + rig.cfg.future_tolerance_s * scale, now)
+    assert offer.accepted is accepted, offer
+    assert accepted or offer.verdict is StateVerdict.AHEAD
+
+
+@pytest.mark.parametrize(("scale", "holds"), [(1 - EPS, False), (1 + EPS, True)])
+def test_state_timeout_on_both_sides(scale: float, holds: bool) -> None:
+    """No new state for state_timeout_s (just inside): still ACTIVE; just beyond: HOLD for that reason."""
+    rig = Rig().active()
+    last = rig.t
+    rig.loop.update(last + rig.cfg.state_timeout_s * scale)
+    assert (rig.loop.mode == Mode.HOLD) is holds, rig.loop.reason
+    assert not holds or rig.loop.reason.startswith("no valid joint state"), rig.loop.reason
+
+
+@pytest.mark.parametrize(("scale", "holds"), [(1 - EPS, False), (1 + EPS, True)])
+def test_gap_on_both_sides(scale: float, holds: bool) -> None:
+    """A fresh state after a pause of the loop of gap_s (just inside) is stepped; just beyond: HOLD 'no control step'."""
+    rig = Rig().active()
+    rig.period(dt=rig.cfg.gap_s * scale)
+    assert (rig.loop.mode == Mode.HOLD) is holds, rig.loop.reason
+    assert not holds or rig.loop.reason.startswith("no control step"), rig.loop.reason
+
+
+ACTIVATION_PERIODS = 50  # [periods] past the execution check's first window (0.4 s): a velocity fault is the arm's
+
+
+@pytest.mark.parametrize("joint", [0, 6])
+@pytest.mark.parametrize(("scale", "holds"), [(1 - EPS, False), (1 + EPS, True)])
+def test_velocity_limit_on_both_sides(joint: int, scale: float, holds: bool) -> None:
+    """|q̇| just under a joint's velocity limit is tracked; just over it: HOLD naming that joint."""
+    rig = Rig().active(ACTIVATION_PERIODS)
+    qd = np.zeros(7)
+    qd[joint] = rig.cfg.velocity_limits[joint] * scale
+    rig.period(qd=qd)
+    assert (rig.loop.mode == Mode.HOLD) is holds, rig.loop.reason
+    assert not holds or rig.loop.reason.startswith(f"joint {joint + 1} moves at"), rig.loop.reason
+
+
+def test_a_velocity_fault_right_after_the_first_activation_is_blamed_on_the_torque_execution() -> None:
+    """The same |q̇| over the limit within the first activation window inhibits for the execution (not re-entered)."""
+    rig = Rig().active(5)
+    qd = np.zeros(7)
+    qd[0] = rig.cfg.velocity_limits[0] * (1 + EPS)
+    rig.period(qd=qd)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("commands are not executed as torques")
+
+
+@pytest.mark.parametrize(("scale", "holds"), [(1 - EPS, False), (1 + EPS, True)])
+def test_path_tolerance_on_both_sides(scale: float, holds: bool) -> None:
+    """An error just inside a joint's path tolerance is tracked; just beyond: HOLD 'off the reference'."""
+    rig = Rig().active()
+    j = 3
+    target = rig.cfg.path_tolerance[j] * scale
+    n = int(np.ceil(target / (0.5 * rig.cfg.jump_tolerance_rad)))  # small steps: no position jump
+    for k in range(1, n + 1):
+        q = rig.q0.copy()
+        q[j] += target * k / n
+        rig.period(q=q)
+        if k < n:
+            assert rig.loop.mode == Mode.ACTIVE, rig.loop.reason
+    assert (rig.loop.mode == Mode.HOLD) is holds, rig.loop.reason
+    assert not holds or rig.loop.reason.startswith(f"joint {j + 1} is"), rig.loop.reason
+
+
+@pytest.mark.parametrize(("scale", "rejected"), [(1 - 1e-3, False), (1 + 1e-3, True)])
+def test_jump_tolerance_on_both_sides(scale: float, rejected: bool) -> None:
+    """A change just within 2 × v_max × span + jump_tolerance_rad is taken; just beyond it: rejected as JUMP."""
+    rig = Rig().active()
+    span = rig.dt
+    reach = 2.0 * rig.cfg.velocity_limits * span + rig.cfg.jump_tolerance_rad  # [rad] (7,)
+    q = rig.q0.copy()
+    q[2] += reach[2] * scale
+    offer = rig.loop.offer_state(q, np.zeros(7), rig.t + span, rig.t + span)
+    assert offer.rejected is rejected, offer
+    assert not rejected or offer.verdict is StateVerdict.JUMP
+
+
+def test_hold_time_on_both_sides() -> None:
+    """A HOLD is not left before hold_time_s (fresh states all along); it is left at the first period after it."""
+    rig = Rig().active()
+    rig.period(dt=rig.cfg.gap_s * 1.5)  # HOLD: no control step
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("no control step")
+    start = rig.t
+    while rig.t + rig.dt < start + rig.cfg.hold_time_s * (1 - 1e-3):
+        rig.period()
+        assert rig.loop.mode == Mode.HOLD, rig.t - start
+    rig.period(dt=start + rig.cfg.hold_time_s * (1 - 1e-3) - rig.t)
+    assert rig.loop.mode == Mode.HOLD
+    rig.period(dt=rig.cfg.hold_time_s * 2e-3)
+    assert rig.loop.mode != Mode.HOLD, (rig.t - start, rig.loop.reason)
+
+
+def test_max_reentries_on_both_sides() -> None:
+    """Re-entries after tracking faults: max_reentries are made; the fault after them holds until a new trajectory."""
+    rig = Rig().active(ACTIVATION_PERIODS)
+    n = rig.cfg.max_reentries
+    qd = np.zeros(7)
+    qd[0] = rig.cfg.velocity_limits[0] * 1.01
+    for k in range(n + 1):
+        rig.period(qd=qd)
+        assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("joint 1 moves at"), rig.loop.reason
+        for _ in range(int(np.ceil(rig.cfg.hold_time_s / rig.dt)) + 5):
+            rig.period()
+        left = rig.loop.mode != Mode.HOLD
+        assert left is (k < n), (k, rig.loop.reason)
+        if left:
+            rig.active(int(np.ceil(rig.cfg.settle_time_s / rig.dt)) + 50)
+    assert "no re-entry left" in " ".join(text for _, text in rig.loop.pop_events())

@@ -9,11 +9,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from baxter_dac.errors import ConfigError, ModelError, NonFiniteError, ShapeError
-from baxter_dac.joints import JOINT_NAMES, Q_LOWER, Q_UPPER, QD_LIMITS, TORQUE_LIMITS
-from baxter_sim import mujoco_model as mjm
-from baxter_sim.model import ArmModel
-from baxter_sim.urdf import FINGER_LINKS, ModelOptions, default_urdf_path, reduced_urdf
+from baxter_model import mujoco_model as mjm
+from baxter_model.errors import ConfigError, ModelError, NonFiniteError, ShapeError
+from baxter_model.joints import JOINT_NAMES, Q_LOWER, Q_UPPER, QD_LIMITS, TORQUE_LIMITS
+from baxter_model.pinocchio_model import ArmModel
+from baxter_model.urdf import FINGER_LINKS, ModelOptions, default_urdf_path, reduced_urdf
 
 N_STATES = 20
 

@@ -266,9 +266,9 @@ def test_trajectory_point_count_reads_the_serialized_message() -> None:
     """The point count of a serialized JointTrajectory is read without decoding; bad bytes are a TrajectoryError."""
     from rclpy.serialization import serialize_message
 
-    from baxter_dac.errors import TrajectoryError
     from baxter_dac.ros.convert import trajectory_point_count, trajectory_to_msg
     from baxter_dac.trajectory import JointTrajectory
+    from baxter_model.errors import TrajectoryError
 
     q0 = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
     for n in (1, 2, 37):
@@ -284,9 +284,9 @@ def test_trajectory_point_count_reads_the_serialized_message() -> None:
 
 def test_time_from_start_nanosec_beyond_a_second_is_rejected() -> None:
     """time_from_start.nanosec must be below 1e9 (a malformed Duration), named in the error."""
-    from baxter_dac.errors import TrajectoryError
     from baxter_dac.ros.convert import trajectory_from_msg, trajectory_to_msg
     from baxter_dac.trajectory import JointTrajectory
+    from baxter_model.errors import TrajectoryError
 
     q0 = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
     msg = trajectory_to_msg(JointTrajectory([0.0, 1.0], [q0, q0]))
@@ -309,3 +309,15 @@ def test_converted_trajectory_is_prepared_for_sampling() -> None:
     for s in (0.005, 3.333, 9.985):
         for a, b in zip(got.sample(s), traj.sample(s), strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def test_tf2_msgs_hashes_equal_upstream():
+    """tf2_msgs' TFMessage and TF2Error (built here) have the RIHS01 hashes of rosbags' Jazzy type store."""
+    from rosbags.typesys import Stores, get_typestore
+    from tf2_msgs.msg import TF2Error, TFMessage  # noqa: F401
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for name in ("TFMessage", "TF2Error"):
+        built = _installed_hashes("tf2_msgs", "msg", name)[f"tf2_msgs/msg/{name}"]
+        assert built == store.hash_rihs01(f"tf2_msgs/msg/{name}"), name
+    assert TF2Error.TRANSFORM_ERROR == 6

@@ -8,20 +8,22 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = [*sorted((ROOT / "baxter_dac").rglob("*.py")), *sorted((ROOT / "baxter_sim").rglob("*.py")),
+SOURCES = [*sorted((ROOT / "baxter_model").rglob("*.py")), *sorted((ROOT / "baxter_dac").rglob("*.py")),
+           *sorted((ROOT / "baxter_sim").rglob("*.py")),
            *sorted((ROOT / "launch").glob("*.py"))]
-FIRST_PARTY = {"baxter_dac", "baxter_sim"}
+FIRST_PARTY = {"baxter_model", "baxter_dac", "baxter_sim"}
 #: import name -> rosdep key (rosdistro rosdep/base.yaml and python.yaml, jazzy/distribution.yaml); ROS
 #: packages are their own key. None: no rosdep key, installed with pip in the venv (package.xml says so).
 KEYS = {
     "numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
     "mujoco": "python3-mujoco-pip", "mcap_ros2": "mcap-ros2-support", "mcap": None, "rosbags": "python3-rosbags-pip",
     "pinocchio": "pinocchio", "example_robot_data": None, "optuna": None, "distributed": None, "dask": None,
-    "tqdm": None,
+    "tqdm": None, "foxglove": None,  # foxglove-sdk: the pip-only live view (a ROS install has foxglove_bridge)
 }
 ROS_PACKAGES = {"rclpy", "std_msgs", "sensor_msgs", "trajectory_msgs", "rosgraph_msgs", "builtin_interfaces",
                 "diagnostic_msgs", "rcl_interfaces", "baxter_core_msgs", "control_msgs", "ament_index_python",
-                "launch", "launch_ros", "action_msgs", "unique_identifier_msgs"}
+                "launch", "launch_ros", "action_msgs", "unique_identifier_msgs", "domain_coordinator",
+                "geometry_msgs", "tf2_msgs"}
 
 
 def imported_top_level() -> set[str]:

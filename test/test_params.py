@@ -6,14 +6,15 @@ import numpy as np
 import pytest
 
 from baxter_dac import params as P
-from baxter_dac.errors import ConfigError
-from baxter_dac.paths import config_dir
+from baxter_model.errors import ConfigError
+from baxter_model.paramspec import TYPES
+from baxter_model.paths import config_dir
 
 
 def test_every_parameter_is_fully_declared() -> None:
     """Each declaration has a known type, a unit field, a description and a default that passes its own check."""
     for spec in list(P.ALL_PARAMS.values()) + list(P.NODE_PARAMS.values()):
-        assert spec.type in P._TYPES, spec.name
+        assert spec.type in TYPES, spec.name
         assert spec.description, spec.name
         assert spec.check(spec.default) == spec.default or spec.type == "float[]", spec.name
         if spec.length == 7:

@@ -7,7 +7,7 @@ import pytest
 
 from baxter_dac.controllers import PidController, PidGains
 from baxter_dac.controllers.dac import TABLE2
-from baxter_dac.errors import ConfigError
+from baxter_model.errors import ConfigError
 
 
 def test_eq23_gains() -> None:

@@ -14,7 +14,7 @@ from rosutil import NodeProcess  # noqa: E402
 
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
 from baxter_dac.preflight import Check, Observed, Probe, checklist, classify_probe  # noqa: E402
-from baxter_dac.ros.env import localhost_env  # noqa: E402
+from baxter_model.ros.env import localhost_env  # noqa: E402
 
 TOPICS = {"state": "/robot/state", "joint_states": "/robot/joint_states", "command": "/c", "clock": "/clock"}
 

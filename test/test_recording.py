@@ -39,7 +39,6 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
-from baxter_dac.errors import RecordingError  # noqa: E402
 from baxter_dac.recording import (  # noqa: E402
     PARAMETERS_METADATA_NAME,
     SCENARIO_METADATA_NAME,
@@ -56,6 +55,7 @@ from baxter_dac.recording import (  # noqa: E402
     run_is_complete,
     topic_info,
 )
+from baxter_model.errors import RecordingError  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 SHARE = Path(sys.prefix) / "share"
@@ -806,7 +806,7 @@ def test_recorder_node_sees_sequence_numbers_over_dds(tmp_path: Path) -> None:
     from std_msgs.msg import Float64
 
     from baxter_dac.recording.recorder_node import RecorderNode
-    from baxter_dac.ros import topics
+    from baxter_model.ros import topics
 
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -841,7 +841,7 @@ def test_recorder_adapts_its_qos_to_best_effort_and_volatile_publishers(tmp_path
     from trajectory_msgs.msg import JointTrajectory
 
     from baxter_dac.recording.recorder_node import RecorderNode
-    from baxter_dac.ros import topics
+    from baxter_model.ros import topics
 
     context = rclpy.Context()
     rclpy.init(context=context)

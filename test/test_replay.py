@@ -21,10 +21,10 @@ from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Empty, Float64  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES  # noqa: E402
 from baxter_dac.recording import McapRunWriter, offered_qos_profiles_yaml  # noqa: E402
 from baxter_dac.replay import COMMAND_TOPICS  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
+from baxter_model.joints import JOINT_NAMES  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
 
 pytestmark = pytest.mark.ros
 CLI = Path(sys.executable).parent / "baxter-dac"

@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from baxter_dac.cli import main  # noqa: E402
 from baxter_dac.recording.mcap_io import read_metadata, read_run, topic_info  # noqa: E402
 from baxter_dac.replay import replay  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -120,7 +120,7 @@ def test_controller_open_loop_on_replayed_states(demo_run, tmp_path) -> None:  #
 
     from baxter_dac.recording.recorder_node import message_class
     from baxter_dac.recording.schema import replay_qos_profile
-    from baxter_dac.ros.convert import stamp_to_s
+    from baxter_model.ros.stamps import stamp_to_s
 
     path = demo_run / "run.mcap"
     info = topic_info(path)
@@ -255,8 +255,8 @@ def _synthetic_run(path, edit=None, rate: str = "100.0", reference_type: str = "
     from std_msgs.msg import Float64, Float64MultiArray, String
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-    from baxter_dac.joints import JOINT_NAMES
     from baxter_dac.recording import SCENARIO_METADATA_NAME, McapRunWriter, offered_qos_profiles_yaml
+    from baxter_model.joints import JOINT_NAMES
 
     names = list(JOINT_NAMES)
     types = {topics.REFERENCE: reference_type, topics.TRACKING_ERROR: "sensor_msgs/msg/JointState",
@@ -393,3 +393,83 @@ def test_replay_refuses_odd_offsets_and_an_empty_loop(tmp_path, capsys) -> None:
     assert main(["replay", str(run), "--topics", topics.STEP_TIME, "--loop", "--start-offset", "100"]) == 2
     err = capsys.readouterr().err
     assert "nothing to play" in err and "Traceback" not in err, err
+
+
+def test_the_recording_draws_the_arm_and_its_reference_from_the_file_alone(demo_run) -> None:  # noqa: ANN001
+    """The demo's MCAP holds the whole robot, /tf_static and /tf of the arm and of its reference ghost (rosbags)."""
+    from rosbags.highlevel import AnyReader
+
+    from baxter_model.description import KinematicTree
+
+    path = demo_run / "run.mcap"
+    frames: set[str] = set()
+    statics: set[str] = set()
+    description = None
+    with AnyReader([path]) as reader:
+        wanted = [c for c in reader.connections if c.topic in (topics.TF, topics.TF_STATIC, topics.ROBOT_DESCRIPTION)]
+        for conn, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == topics.ROBOT_DESCRIPTION:
+                description = msg.data
+            else:
+                (frames if conn.topic == topics.TF else statics).update(t.child_frame_id for t in msg.transforms)
+    tree = KinematicTree(description)
+    assert {"right_upper_shoulder", "left_upper_shoulder", "head"} <= frames  # the measured robot, every joint
+    assert {"reference/right_upper_shoulder", "reference/right_wrist"} <= frames  # the ghost
+    assert {c for _, c, _, _ in tree.static_transforms()} <= statics
+    assert "reference/base" in statics  # the ghost attached where the robot stands
+
+
+def test_recorded_tf_equals_pinocchio_forward_kinematics_of_the_recorded_states(demo_run) -> None:  # noqa: ANN001
+    """Each recorded /tf, composed with /tf_static, puts wrists, gripper and head where Pinocchio does for that state."""
+    import pinocchio as pin
+    from rosbags.highlevel import AnyReader
+
+    from baxter_model.description import robot_description
+
+    def matrix(t) -> np.ndarray:  # noqa: ANN001
+        q, p = t.transform.rotation, t.transform.translation
+        m = np.eye(4)
+        m[:3, :3] = pin.Quaternion(q.w, q.x, q.y, q.z).toRotationMatrix()
+        m[:3, 3] = [p.x, p.y, p.z]
+        return m
+
+    static: dict[str, tuple[str, np.ndarray]] = {}
+    tfs: list[tuple[int, dict[str, tuple[str, np.ndarray]]]] = []  # (stamp [ns], child -> (parent, T))
+    states: dict[int, dict[str, float]] = {}  # stamp [ns] -> joint positions
+    with AnyReader([demo_run / "run.mcap"]) as reader:
+        wanted = [c for c in reader.connections if c.topic in (topics.TF, topics.TF_STATIC, topics.JOINT_STATES)]
+        for conn, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == topics.JOINT_STATES:
+                stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                states[stamp] = dict(zip(msg.name, msg.position, strict=True))
+                continue
+            own = {t.child_frame_id: (t.header.frame_id, matrix(t)) for t in msg.transforms
+                   if not t.child_frame_id.startswith("reference/")}
+            if conn.topic == topics.TF_STATIC:
+                static.update(own)
+            elif own:
+                s = msg.transforms[0].header.stamp
+                tfs.append((s.sec * 10**9 + s.nanosec, own))
+    model = pin.buildModelFromXML(robot_description("package"))
+    data = model.createData()
+    checked = 0
+    for stamp, moving in tfs:
+        if stamp not in states:
+            continue
+        tree = static | moving
+        q = pin.neutral(model)
+        for i in range(1, model.njoints):
+            if model.names[i] in states[stamp]:
+                q[model.joints[i].idx_q] = states[stamp][model.names[i]]
+        pin.framesForwardKinematics(model, data, q)
+        for name in ("right_wrist", "right_gripper", "left_wrist", "head"):
+            pose, link = np.eye(4), name
+            while link in tree:
+                parent, t = tree[link]
+                pose, link = t @ pose, parent
+            assert link == "base", name
+            assert np.allclose(pose, data.oMf[model.getFrameId(name)].homogeneous, atol=1e-9), (stamp, name)
+        checked += 1
+    assert checked >= 0.9 * len(tfs) and checked > 50, (checked, len(tfs))

@@ -15,11 +15,11 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Empty, UInt16  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg  # noqa: E402
 
-from baxter_dac.joints import index_by_name  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
 from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
 from baxter_dac.trajectory import JointTrajectory  # noqa: E402
+from baxter_model.joints import index_by_name  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
 
 pytestmark = pytest.mark.ros
 

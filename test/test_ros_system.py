@@ -16,15 +16,16 @@ from std_msgs.msg import Empty  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg  # noqa: E402
 from trajectory_msgs.msg import JointTrajectoryPoint  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES, index_by_name  # noqa: E402
 from baxter_dac.metrics import compute_metrics  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
-from baxter_dac.ros.convert import s_to_duration, trajectory_to_msg  # noqa: E402
+from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
 from baxter_dac.runner import run_demo  # noqa: E402
 from baxter_dac.scenario import Scenario  # noqa: E402
 from baxter_dac.simulate import run_episode  # noqa: E402
 from baxter_dac.trajectory import JointTrajectory  # noqa: E402
+from baxter_model.joints import JOINT_NAMES, index_by_name  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
+from baxter_model.ros.stamps import s_to_duration
 
 pytestmark = pytest.mark.ros
 
@@ -58,7 +59,7 @@ def test_lockstep_equals_offline(tmp_path) -> None:  # noqa: ANN001
     np.testing.assert_allclose(log.signals["k1"], offline.signals["k1"], rtol=0, atol=1e-9)
 
 
-@pytest.mark.flaky(reruns=2)  # real time on 2 shared cores: a run starved by another process is retried
+@pytest.mark.realtime
 def test_realtime_tracks_like_offline(tmp_path) -> None:  # noqa: ANN001
     """A real-time 100 Hz run over DDS tracks within the offline run's bounds (+0.5° worst, RMS within 0.3°).
 
@@ -173,6 +174,7 @@ def _rig(node, ex, ctrl):  # noqa: ANN001, ANN202
     return commands, state_pub, traj_pub
 
 
+@pytest.mark.realtime
 def test_controller_stops_on_stale_state_and_rejects_bad_input(tmp_path, ros) -> None:  # noqa: ANN001
     """Stale joint states stop the commands; a bad trajectory or state is rejected and the node keeps its current one."""
     node, ex = ros
@@ -228,6 +230,7 @@ def test_controller_stops_on_stale_state_and_rejects_bad_input(tmp_path, ros) ->
         ctrl.stop()
 
 
+@pytest.mark.realtime
 def test_controller_examines_every_state_of_a_burst_and_keeps_the_robots(tmp_path, ros) -> None:  # noqa: ANN001
     """Each robot state followed at once by 40 invalid ones: all 40 are rejected, none pushed the valid one out."""
     from baxter_dac.ros.fault_injector import garbage_state
@@ -264,7 +267,7 @@ def test_on_state_controller_is_not_reset_by_a_stray_state_ahead(tmp_path, ros) 
         commands, state_pub, traj_pub = _rig(node, ex, ctrl)
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 5.0], [Q_START, Q_START])))
         msg = JointState(name=list(JOINT_NAMES), position=list(Q_START), velocity=[0.0] * 7, effort=[0.0] * 7)
-        from baxter_dac.ros.convert import s_to_stamp
+        from baxter_model.ros.stamps import s_to_stamp
 
         for k in range(250):
             now = node.get_clock().now().nanoseconds * 1e-9
@@ -341,6 +344,7 @@ def test_a_second_commander_of_the_arm_is_reported(tmp_path, ros) -> None:  # no
         ctrl.stop()
 
 
+@pytest.mark.realtime
 def test_timer_mode_commands_at_the_control_rate_from_a_faster_state_stream(tmp_path, ros) -> None:  # noqa: ANN001
     """States at 200 Hz into a 100 Hz controller: about 100 commands a second, not 200 and not 50."""
     node, ex = ros
@@ -422,7 +426,7 @@ def test_ctrl_c_stops_everything(tmp_path) -> None:  # noqa: ANN001
     from pathlib import Path
 
     from baxter_dac.recording.mcap_io import run_is_complete, topic_info
-    from baxter_dac.ros.env import localhost_env
+    from baxter_model.ros.env import localhost_env
 
     shm_before = set(os.listdir("/dev/shm"))
     # 60 s at the final point after the motion: the SIGINT lands mid-run even when a loaded host shows the
@@ -521,6 +525,7 @@ def test_controller_gains_change_at_run_time_only_where_safe(tmp_path, ros) -> N
         ctrl.stop()
 
 
+@pytest.mark.realtime
 def test_huge_trajectory_is_refused_by_count_without_stalling_the_loop(tmp_path, ros) -> None:  # noqa: ANN001
     """A 20000-point trajectory is refused from its bytes (no decode): the loop keeps commanding, never stalls."""
     node, ex = ros
@@ -586,7 +591,7 @@ def test_controller_layers_a_scenarios_gains_file_under_its_parameters(tmp_path,
     from rcl_interfaces.srv import GetParameters
 
     from baxter_dac import params as P
-    from baxter_dac.paths import config_dir
+    from baxter_model.paths import config_dir
 
     node, ex = ros
     tuned = P.read_param_file(config_dir() / "dac_tuned_100hz.yaml")
@@ -612,7 +617,7 @@ def test_states_after_a_pause_are_judged_against_the_clock_that_came_with_them(t
 
     from rosgraph_msgs.msg import Clock
 
-    from baxter_dac.ros.convert import s_to_stamp
+    from baxter_model.ros.stamps import s_to_stamp
 
     node, ex = ros
     ctrl = NodeProcess("baxter_dac.ros.controller_node", {"controller.type": "dac", "supervisor.gap_s": 0.5,
@@ -657,7 +662,7 @@ def test_a_trajectory_received_before_the_first_clock_starts_on_the_clock(tmp_pa
     """Sim time: a trajectory sent before any /clock is taken once the clock runs (at t = 100 s), not at t = 0."""
     from rosgraph_msgs.msg import Clock
 
-    from baxter_dac.ros.convert import s_to_stamp
+    from baxter_model.ros.stamps import s_to_stamp
 
     node, ex = ros
     ctrl, commands, state_pub, traj_pub = _sim_time_rig(tmp_path, node, ex)
@@ -684,7 +689,7 @@ def test_a_stopped_reliable_clock_beside_a_best_effort_one_does_not_freeze_the_l
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
-    from baxter_dac.ros.convert import s_to_stamp
+    from baxter_model.ros.stamps import s_to_stamp
 
     node, ex = ros
     ctrl, commands, state_pub, traj_pub = _sim_time_rig(tmp_path, node, ex)

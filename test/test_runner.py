@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from baxter_dac.errors import BaxterDacError
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.pick_and_place import Q_START
 from baxter_dac.runner import Runner
 from baxter_dac.scenario import Scenario
+from baxter_model.errors import BaxterDacError
+from baxter_model.joints import JOINT_NAMES
 
 
 def test_trajectory_the_controller_would_refuse_is_an_error_not_a_hang(tmp_path) -> None:  # noqa: ANN001

@@ -15,10 +15,10 @@ from rosutil import NodeProcess, spin_for, spin_until  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, String  # noqa: E402
 
-from baxter_dac.joints import JOINT_NAMES, index_by_name  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
-from baxter_dac.ros import topics  # noqa: E402
-from baxter_sim.urdf import PAYLOAD_LINK  # noqa: E402
+from baxter_model.joints import JOINT_NAMES, index_by_name  # noqa: E402
+from baxter_model.ros import topics  # noqa: E402
+from baxter_model.urdf import PAYLOAD_LINK  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -49,13 +49,13 @@ def _arm_q(msg: JointState) -> np.ndarray:
 
 
 def test_late_subscriber_gets_the_robot_description(tmp_path, ros) -> None:  # noqa: ANN001
-    """/robot_description is latched: a subscriber created after the sim started gets the simulated URDF."""
+    """/sim/robot_description is latched: a subscriber created after the sim started gets the simulated URDF."""
     node, ex = ros
     sim = _sim(tmp_path, **{"payload.mass_kg": 1.0})
     try:
         states = Last(node, JointState, topics.JOINT_STATES, topics.STREAM_QOS)
         assert spin_until(ex, lambda: states.count > 10, 30), sim.log()  # the sim has been up for a while
-        desc = Last(node, String, topics.ROBOT_DESCRIPTION, topics.LATCHED_QOS)
+        desc = Last(node, String, topics.SIM_DESCRIPTION, topics.LATCHED_QOS)
         assert spin_until(ex, lambda: desc.msg is not None, 10), sim.log()
         root = ET.fromstring(desc.msg.data)
         assert root.tag == "robot" and root.get("name") == "baxter_right_arm"
@@ -155,7 +155,7 @@ def test_bad_params_file_ends_the_sim_with_rc_2_and_no_traceback(tmp_path, param
     import subprocess
     import sys
 
-    from baxter_dac.ros.env import localhost_env
+    from baxter_model.ros.env import localhost_env
 
     f = tmp_path / "bad.yaml"
     f.write_text(params_text)
@@ -163,3 +163,40 @@ def test_bad_params_file_ends_the_sim_with_rc_2_and_no_traceback(tmp_path, param
                           capture_output=True, text=True, timeout=60, env=localhost_env())
     assert proc.returncode == 2 and "sim: error:" in proc.stderr and reason in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_the_sim_publishes_the_whole_robot_and_its_transforms_like_the_bridge(tmp_path, ros) -> None:  # noqa: ANN001
+    """/robot_description is the whole Baxter; /tf_static its fixed joints (latched); /tf the measured arm."""
+    from tf2_msgs.msg import TFMessage
+
+    from baxter_model.description import KinematicTree
+    from baxter_model.ros.state_publisher import TF_QOS, TF_STATIC_QOS
+
+    node, ex = ros
+    sim = _sim(tmp_path, publish_tf=True)
+    try:
+        states = Last(node, JointState, topics.JOINT_STATES, topics.STREAM_QOS)
+        by_stamp: dict = {}
+        node.create_subscription(JointState, topics.JOINT_STATES, lambda m: by_stamp.setdefault(
+            (m.header.stamp.sec, m.header.stamp.nanosec), dict(zip(m.name, m.position, strict=True))),
+            topics.STREAM_QOS)
+        tf = Last(node, TFMessage, topics.TF, TF_QOS)
+        assert spin_until(ex, lambda: states.count > 20 and tf.count > 2, 30), sim.log()
+        desc = Last(node, String, topics.ROBOT_DESCRIPTION, topics.LATCHED_QOS)  # late subscribers: latched
+        static = Last(node, TFMessage, topics.TF_STATIC, TF_STATIC_QOS)
+        assert spin_until(ex, lambda: desc.msg is not None and static.msg is not None, 10), sim.log()
+        tree = KinematicTree(desc.msg.data)
+        assert {"head_pan", "left_s0", "right_w2"} <= set(tree.moving_names)
+        assert len(static.msg.transforms) == len(tree.static_transforms())
+        msg = tf.msg
+        by_child = {t.child_frame_id: t for t in msg.transforms}
+        assert {"right_upper_shoulder", "left_upper_shoulder", "head"} <= set(by_child)
+        # each transform is the one of the state with the same stamp
+        stamp = msg.transforms[0].header.stamp
+        assert spin_until(ex, lambda: (stamp.sec, stamp.nanosec) in by_stamp, 5)
+        expect = {c: q for _, c, _, q in tree.transforms(by_stamp[(stamp.sec, stamp.nanosec)])}
+        for child in ("right_upper_shoulder", "right_lower_forearm"):
+            r = by_child[child].transform.rotation
+            assert np.allclose([r.x, r.y, r.z, r.w], expect[child], atol=1e-12), child
+    finally:
+        sim.stop()

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from baxter_dac.cli import main
-from baxter_dac.errors import ConfigError
 from baxter_dac.metrics import compute_metrics
-from baxter_dac.paths import config_dir
 from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import run_episode
+from baxter_model.errors import ConfigError
+from baxter_model.paths import config_dir
 
 REQUIRED_KEYS = {
     "joint_names", "max_abs_error_after_1_5s_deg", "rms_error_deg", "peak_abs_torque_nm",

@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from baxter_dac.errors import ConfigError, ShapeError
-from baxter_dac.joints import JOINT_NAMES, TORQUE_LIMITS
 from baxter_dac.scenario import Scenario
+from baxter_model.errors import ConfigError, ShapeError
+from baxter_model.joints import JOINT_NAMES, TORQUE_LIMITS
 from baxter_sim.build import build_simulator
 from baxter_sim.command import POSITION_MODE, TORQUE_MODE
 from baxter_sim.simulator import (
@@ -105,7 +105,7 @@ def test_command_timeout_holds_the_position() -> None:
 
 def test_command_timeout_outside_its_range_is_refused() -> None:
     """A timeout of 1e300 s, 0, NaN or 61 s is refused (the timeout cannot be switched off); 60 s is taken."""
-    from baxter_dac.errors import ConfigError
+    from baxter_model.errors import ConfigError
 
     sim = _sim()
     for bad in (1e300, 0.0, float("nan"), 61.0, 1e-4):
@@ -229,7 +229,7 @@ def test_speed_ratio_is_checked() -> None:
 
 def test_velocity_mode_tracks_the_command_within_the_limits_and_times_out() -> None:
     """VELOCITY_MODE: E1 reaches 0.3 rad/s; a 10 rad/s target is clamped to the limit; no command for the timeout: hold."""
-    from baxter_dac.joints import QD_LIMITS
+    from baxter_model.joints import QD_LIMITS
     from baxter_sim.command import VELOCITY_MODE
     from baxter_sim.simulator import VELOCITY
 

@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
-from baxter_dac.errors import TrajectoryError
-from baxter_dac.joints import JOINT_NAMES, Q_LOWER, Q_UPPER, QD_LIMITS
 from baxter_dac.pick_and_place import MOTIONS, Q_START, default_trajectory, joint_ranges_deg, motion_trajectory
 from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import TrajectoryError
+from baxter_model.joints import JOINT_NAMES, Q_LOWER, Q_UPPER, QD_LIMITS
 
 Q0 = np.array([0.0, -0.5, 0.0, 0.8, 0.0, 1.2, 0.0])
 
@@ -133,7 +135,7 @@ def test_motions_reach_their_cartesian_waypoints(name: str) -> None:
     """Each named motion: IK hits every end-effector waypoint (position 1 mm, orientation 0.02), at rest at its rest times."""
     import pinocchio as pin
 
-    from baxter_sim.model import ArmModel
+    from baxter_model.pinocchio_model import ArmModel
 
     motion = MOTIONS[name]
     t = motion_trajectory(name)
@@ -173,7 +175,7 @@ def test_former_default_is_kept_as_compact_motion() -> None:
 
 def test_unknown_motion_is_a_config_error() -> None:
     """An unknown trajectory.motion raises ConfigError naming the parameter."""
-    from baxter_dac.errors import ConfigError
+    from baxter_model.errors import ConfigError
 
     with pytest.raises(ConfigError, match="trajectory.motion"):
         motion_trajectory("moonwalk")
@@ -216,3 +218,37 @@ def test_sample_many_equals_sample_bit_for_bit() -> None:
         np.testing.assert_array_equal(single.sample_many([0.0, 0.5, 1.0])[0][i], single.sample(t)[0])
     with pytest.raises(TrajectoryError, match="finite"):
         traj.sample_many([0.0, np.nan])
+
+
+_TIMES = st.lists(st.floats(min_value=-0.5, max_value=4.0), min_size=1, max_size=4)
+_OFFSETS = st.lists(st.lists(st.floats(min_value=-3.5, max_value=3.5), min_size=7, max_size=7), min_size=1,
+                    max_size=4)
+
+
+@settings(max_examples=200, deadline=None)
+@given(times=_TIMES, offsets=_OFFSETS)
+def test_a_trajectory_is_accepted_iff_its_sampled_path_is_within_every_limit(times: list[float],
+                                                                             offsets: list[list[float]]) -> None:
+    """Accepted iff times start >= 0 and increase, and a dense sampling stays within position and velocity limits."""
+    n = min(len(times), len(offsets))
+    t = np.array(times[:n])
+    p = (Q_LOWER + Q_UPPER) / 2 + np.array(offsets[:n]) * (Q_UPPER - Q_LOWER) / 7  # mostly inside, some beyond
+    timing_ok = t[0] >= 0 and bool(np.all(np.diff(t) > 0))
+    if not timing_ok:
+        with pytest.raises(TrajectoryError, match="time_from_start"):
+            JointTrajectory(t, p)
+        return
+    loose = JointTrajectory(t, p, check_limits=False)
+    ts = np.linspace(t[0], t[-1], 4001) if n > 1 else t
+    q, qd, _ = loose.sample_many(ts)
+    over = np.max(np.maximum((Q_LOWER - q) / (Q_UPPER - Q_LOWER), (q - Q_UPPER) / (Q_UPPER - Q_LOWER)))
+    fast = np.max(np.abs(qd) / QD_LIMITS)
+    # the dense sampling can miss a peak between samples by a little: judge only clear cases
+    assume(abs(over) > 1e-3 and abs(fast - 1) > 1e-2)
+    inside = bool(over < 0 and fast < 1)
+    try:
+        JointTrajectory(t, p)
+        accepted = True
+    except TrajectoryError:
+        accepted = False
+    assert accepted is inside, (over, fast)

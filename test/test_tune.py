@@ -16,7 +16,6 @@ import yaml
 from baxter_dac import params as P
 from baxter_dac.cli import main
 from baxter_dac.controllers.dac import TABLE2, DacGains
-from baxter_dac.paths import config_dir
 from baxter_dac.scenario import Scenario
 from baxter_dac.tune import (
     DacSpace,
@@ -26,6 +25,7 @@ from baxter_dac.tune import (
     TuneConfig,
     _objective,
 )
+from baxter_model.paths import config_dir
 
 BIN = Path(sys.executable).parent
 
@@ -199,3 +199,97 @@ def test_evaluator_reuses_simulators_without_changing_results(kind: str, tmp_pat
     ev = Evaluator(TuneConfig(kind, [str(_short_scenario(tmp_path, extra=noise))], {}, 0))
     v = ev.space.params(ev.space.start_point())
     assert ev.episode(0, v) == ev.episode(0, v)
+
+
+# ----- tuning at scale on a real PostgreSQL server -----
+PG_PASSWORD = "pg-Secret-4711"  # noqa: S105 - a throwaway server's password: it must appear in no output
+
+
+def _pg_bindir() -> Path | None:
+    found = sorted(Path("/usr/lib/postgresql").glob("*/bin/initdb"))
+    return found[-1].parent if found else None
+
+
+@pytest.fixture
+def postgres():  # noqa: ANN201
+    """A real PostgreSQL server (Debian's package) in a temporary directory, on a free port, password auth.
+
+    Run as the ``postgres`` user when this is root (initdb refuses root). Yields the URL of a fresh database.
+    """
+    import pwd
+    import shutil
+    import socket
+    import tempfile
+
+    bindir = _pg_bindir()
+    assert bindir is not None, "no PostgreSQL server installed (scripts/setup.sh installs Debian's as root)"
+    root = Path(tempfile.mkdtemp(prefix="baxter-dac-pg-"))
+    user = pwd.getpwnam("postgres") if os.geteuid() == 0 else None
+
+    def demote() -> None:
+        if user is not None:
+            os.setgid(user.pw_gid)
+            os.setuid(user.pw_uid)
+
+    (root / "pw").write_text(PG_PASSWORD + "\n")
+    if user is not None:
+        os.chown(root, user.pw_uid, user.pw_gid)
+        os.chown(root / "pw", user.pw_uid, user.pw_gid)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {**os.environ, "PGPASSWORD": PG_PASSWORD, "LC_ALL": "C"}
+
+    def run(*cmd: str) -> None:
+        res = subprocess.run([str(bindir / cmd[0]), *cmd[1:]], preexec_fn=demote, env=env, cwd=root,  # noqa: PLW1509
+                             capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, (cmd, res.stdout, res.stderr)
+
+    run("initdb", "-D", str(root / "data"), "-U", "tuner", "--pwfile", str(root / "pw"), "-A", "scram-sha-256",
+        "-E", "UTF8", "--locale", "C")  # UTF8: in an SQL_ASCII database psycopg returns text as bytes
+    run("pg_ctl", "-D", str(root / "data"), "-l", str(root / "log"), "-w", "-o",
+        f"-p {port} -k {root} -c listen_addresses=127.0.0.1", "start")
+    try:
+        run("createdb", "-h", "127.0.0.1", "-p", str(port), "-U", "tuner", "baxter_tune")
+        yield f"postgresql://tuner:{PG_PASSWORD}@127.0.0.1:{port}/baxter_tune"
+    finally:
+        run("pg_ctl", "-D", str(root / "data"), "-m", "immediate", "-w", "stop")
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def test_tune_processes_started_together_on_a_fresh_postgresql_all_succeed(tmp_path, postgres) -> None:  # noqa: ANN001
+    """Three `baxter-dac tune` started at once on a fresh PostgreSQL share one study; no output or file has the password."""
+    from baxter_dac.tune import STORAGE_ENV, redact
+
+    scen = str(_short_scenario(tmp_path))
+    procs = []
+    for k in range(3):
+        env = {**os.environ, "MPLBACKEND": "Agg"}
+        storage = ["--storage", postgres] if k == 0 else []
+        if k:
+            env[STORAGE_ENV] = postgres
+        procs.append(subprocess.Popen([str(BIN / "baxter-dac"), "tune", "--scenarios", scen, "--controller", "pid",
+                                       "--trials", "2", "--seed", str(k), *storage, "--study", "together",
+                                       "--no-figures", "--no-progress", "--out", str(tmp_path / f"p{k}")],
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env))
+    outputs = []
+    for p in procs:
+        out, err = p.communicate(timeout=600)
+        outputs += [out, err]
+        assert p.returncode == 0, err
+    files = [f.read_text() for k in range(3) for f in (tmp_path / f"p{k}").iterdir() if f.is_file()]
+    assert not [t for t in outputs + files if PG_PASSWORD in t]
+    docs = [json.loads((tmp_path / f"p{k}" / "tune.json").read_text()) for k in range(3)]
+    assert {d["storage"] for d in docs} == {redact(postgres)} and "***" in docs[0]["storage"]
+    assert max(d["n_trials_total"] for d in docs) == 6
+    assert len(optuna.load_study(study_name="together", storage=postgres).trials) == 6
+
+
+def test_a_refused_postgresql_connection_names_the_url_without_its_password(tmp_path, capsys) -> None:  # noqa: ANN001
+    """A wrong port: rc 2 and the reason, with the URL's password replaced by ***."""
+    scen = str(_short_scenario(tmp_path))
+    url = f"postgresql://tuner:{PG_PASSWORD}@127.0.0.1:9/baxter_tune"
+    rc = main(["tune", "--scenarios", scen, "--controller", "pid", "--trials", "1", "--storage", url,
+               "--no-figures", "--no-progress", "--out", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "tuner:***@127.0.0.1:9" in err and PG_PASSWORD not in err, err

@@ -12,7 +12,7 @@ that scheme in its standard form, the Slotine–Li adaptive controller restricte
 with ``Y·θ = M(q)·q̈_s + C(q, q̇)·q̇_s + g(q)`` (C the Christoffel-symbol Coriolis matrix, so
 that Ṁ − 2C is skew-symmetric) and ``θ(m̂) = π_arm + m̂·π_unit``: π_arm the inertial parameters
 of the arm's model without payload, π_unit those of a 1 kg payload at the gripper tip (a
-solid sphere of radius ``baxter_sim.urdf.PAYLOAD_RADIUS``, so its inertia is linear in the
+solid sphere of radius ``baxter_model.urdf.PAYLOAD_RADIUS``, so its inertia is linear in the
 mass too). The payload regressor column is ``y_p = Y·π_unit`` (7,). With V = ½sᵀMs +
 ½Γ⁻¹m̃², V̇ = −sᵀK_D s ≤ 0 (projection keeps V̇ ≤ 0), so s → 0 and e → 0.
 
@@ -35,8 +35,9 @@ import numpy as np
 
 from baxter_dac.controllers.base import Controller, saturate
 from baxter_dac.controllers.ctc import FastDynamics
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS, TORQUE_LIMITS, joint_vector, per_joint
+from baxter_model.errors import ConfigError
+from baxter_model.joints import N_JOINTS, TORQUE_LIMITS, joint_vector, per_joint
+from baxter_model.pinocchio_model import ArmModel
 
 #: Default Λ [1/s]: bandwidth of e on the sliding surface s = ė + Λe = 0.
 ACP_LAMBDA = 20.0
@@ -59,8 +60,6 @@ def unit_payload_parameters(model: object) -> np.ndarray:
         ConfigError: if ``model`` already carries a payload.
 
     """
-    from baxter_sim.model import ArmModel
-
     options = model.options
     if float(options.payload_mass) != 0.0:
         raise ConfigError("model: the adaptive controller's model must have no payload (it estimates it)")
@@ -148,7 +147,7 @@ class AdaptivePayloadController(Controller):
         y_minus = d.regressor(q, qd - qd_s, self._zero)
         return y_acc + 0.25 * (y_plus - y_minus)
 
-    def step(
+    def law(
         self,
         q: np.ndarray,
         qd: np.ndarray,
@@ -158,7 +157,6 @@ class AdaptivePayloadController(Controller):
         dt: float,
     ) -> np.ndarray:
         """One period: adapt m̂ (explicit Euler + projection), then τ = Y θ̂ + K_D s; returns τ [N·m] (7,)."""
-        q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
         e = q_r - q
         ed = qd_r - qd
         s = ed + self.lam * e

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS, TORQUE_LIMITS, joint_vector
+from baxter_model.errors import ConfigError, NonFiniteError
+from baxter_model.joints import N_JOINTS, TORQUE_LIMITS, joint_vector
 
 _F64 = np.dtype(np.float64)
 _SHAPE = (N_JOINTS,)
@@ -83,7 +83,10 @@ class Controller(abc.ABC):
     def reset(self) -> None:
         """Return every internal state to its initial value."""
 
-    @abc.abstractmethod
+    #: True for a law that refuses a non-finite output itself (NonFiniteError, state kept): its inputs are
+    #: then checked for shape and type only on the fast path, and for finiteness when the output was refused.
+    checks_output_finite: bool = False
+
     def step(
         self,
         q: np.ndarray,
@@ -93,7 +96,45 @@ class Controller(abc.ABC):
         qdd_r: np.ndarray,
         dt: float,
     ) -> np.ndarray:
-        """Compute the torque command [N·m] (7,) for one control period ``dt`` [s]."""
+        """Validate the inputs once, then compute the torque command [N·m] (7,) for one period ``dt`` [s].
+
+        Args:
+            q: [rad] (7,) measured positions.
+            qd: [rad/s] (7,) measured velocities.
+            q_r: [rad] (7,) reference positions.
+            qd_r: [rad/s] (7,) reference velocities.
+            qdd_r: [rad/s²] (7,) reference accelerations.
+            dt: [s] the control period.
+
+        Raises:
+            ShapeError: an input is not 7 numbers.
+            NonFiniteError: an input is not finite (or, for a law that checks it, its output would not be).
+            ConfigError: dt is not a finite number > 0.
+
+        """
+        if not self.checks_output_finite:
+            return self.law(*self._inputs(q, qd, q_r, qd_r, qdd_r, dt))
+        if not arrays_ok(q, qd, q_r, qd_r, qdd_r):
+            q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
+        elif not (type(dt) is float and 0.0 < dt < math.inf):
+            dt = check_dt(dt)
+        try:
+            return self.law(q, qd, q_r, qd_r, qdd_r, dt)
+        except NonFiniteError:
+            self._inputs(q, qd, q_r, qd_r, qdd_r, dt)  # name the non-finite input, if one is
+            raise
+
+    @abc.abstractmethod
+    def law(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        q_r: np.ndarray,
+        qd_r: np.ndarray,
+        qdd_r: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """The law's equations on validated inputs ((7,) float64 arrays, dt a float > 0): τ [N·m] (7,)."""
 
     def signals(self) -> dict[str, np.ndarray]:
         """Internal signals of the last step, name -> (7,) array (for logging/plots)."""

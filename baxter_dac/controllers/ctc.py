@@ -16,18 +16,13 @@ import numpy as np
 import pinocchio as pin
 
 from baxter_dac.controllers.base import Controller, saturate
-from baxter_dac.errors import ConfigError, ModelError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS, TORQUE_LIMITS, per_joint
-
-#: Default closed-loop natural frequency [rad/s] of the CTC error dynamics (critically damped).
-CTC_OMEGA_N = 20.0
-#: Default CTC gains: Kp = ωn² [1/s²], Kd = 2·ζ·ωn [1/s] with ζ = 1 (critically damped).
-CTC_KP = CTC_OMEGA_N**2
-CTC_KD = 2.0 * CTC_OMEGA_N
+from baxter_dac.controllers.defaults import CTC_KD, CTC_KP, CTC_OMEGA_N  # noqa: F401 (re-exported)
+from baxter_model.errors import ConfigError, ModelError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS, TORQUE_LIMITS, per_joint
 
 
 class FastDynamics:
-    """Unchecked fast path to the rigid-body terms of an :class:`~baxter_sim.model.ArmModel`.
+    """Unchecked fast path to the rigid-body terms of an :class:`~baxter_model.pinocchio_model.ArmModel`.
 
     ``ArmModel``'s methods validate and copy every input (~15 µs per call); a controller
     step already validates its inputs once (``Controller._inputs``), so this class calls
@@ -153,7 +148,7 @@ class ComputedTorqueController(Controller):
         self.qdd_cmd = np.zeros(N_JOINTS)
         self.saturated = np.zeros(N_JOINTS, dtype=bool)
 
-    def step(
+    def law(
         self,
         q: np.ndarray,
         qd: np.ndarray,
@@ -163,7 +158,6 @@ class ComputedTorqueController(Controller):
         dt: float,
     ) -> np.ndarray:
         """One period: q̈_cmd, then τ = RNEA(q, q̇, q̈_cmd) − g_robot(q); returns τ [N·m] (7,) clamped."""
-        q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
         e = q_r - q
         ed = qd_r - qd
         cand = self._int_e if self._prev_e is None else self._int_e + 0.5 * dt * (e + self._prev_e)

@@ -15,9 +15,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from baxter_dac.controllers.base import Controller, arrays_ok, check_dt
-from baxter_dac.errors import ConfigError, NonFiniteError
-from baxter_dac.joints import N_JOINTS, TORQUE_LIMITS, per_joint
+from baxter_dac.controllers.base import Controller
+from baxter_model.errors import ConfigError, NonFiniteError
+from baxter_model.joints import N_JOINTS, TORQUE_LIMITS, per_joint
 
 #: Gain names in the order of the paper's Table 2, then the initial values of eq. 22.
 GAIN_NAMES = (
@@ -215,13 +215,14 @@ class DecentralizedAdaptiveController(Controller):
     joint's integrals stay frozen (no leakage either) while it saturates.
 
     Two entry points: :meth:`step` checks its inputs (cheaply when they are
-    already (7,) float64 arrays); :meth:`step_unchecked` is the fast path
+    already (7,) float64 arrays); :meth:`law` is the fast path
     for a loop that validated its inputs once where they were converted.
     Both refuse (NonFiniteError, state kept) a step whose output is not finite.
     The gain matrices are built once, in the constructor and in :meth:`set_gains`.
     """
 
     name = "dac"
+    checks_output_finite = True  # eq. 5 carries e, ė or r in every term: a non-finite input makes T non-finite
 
     def __init__(
         self,
@@ -294,7 +295,7 @@ class DecentralizedAdaptiveController(Controller):
     integrals = property(lambda self: self._cur.integral.copy(),
                          doc="(5, 7) trapezoid integrals of [r, r·e, r·ė, r·q̇_r, r·q̈_r]")
 
-    def step(
+    def law(
         self,
         q: np.ndarray,
         qd: np.ndarray,
@@ -303,35 +304,7 @@ class DecentralizedAdaptiveController(Controller):
         qdd_r: np.ndarray,
         dt: float,
     ) -> np.ndarray:
-        """One control period: eq. 22 updates then eq. 5; returns τ [N·m] (7,) clamped.
-
-        Raises:
-            ShapeError: an input is not 7 numbers.
-            NonFiniteError: an input or dt is not finite, or the step would make the signals non-finite
-                (the state is kept).
-            ConfigError: dt is not > 0.
-
-        """
-        if not arrays_ok(q, qd, q_r, qd_r, qdd_r):
-            q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
-        elif not (type(dt) is float and 0.0 < dt < math.inf):
-            dt = check_dt(dt)
-        try:
-            return self.step_unchecked(q, qd, q_r, qd_r, qdd_r, dt)
-        except NonFiniteError:
-            self._inputs(q, qd, q_r, qd_r, qdd_r, dt)  # name the non-finite input, if one is
-            raise
-
-    def step_unchecked(
-        self,
-        q: np.ndarray,
-        qd: np.ndarray,
-        q_r: np.ndarray,
-        qd_r: np.ndarray,
-        qdd_r: np.ndarray,
-        dt: float,
-    ) -> np.ndarray:
-        """Fast path of :meth:`step` for inputs already validated: (7,) float64 arrays, dt a float > 0.
+        """Eq. 22 updates then eq. 5 on validated inputs ((7,) float64 arrays, dt a float > 0); τ [N·m] (7,) clamped.
 
         Nothing about the inputs is checked here; the output is: a non-finite input or an overflow makes
         T non-finite (every term of eq. 5 carries e, ė or r), which raises NonFiniteError and keeps the

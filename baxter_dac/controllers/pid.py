@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 
 from baxter_dac.controllers.base import Controller
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS, TORQUE_LIMITS, per_joint
+from baxter_model.errors import ConfigError
+from baxter_model.joints import N_JOINTS, TORQUE_LIMITS, per_joint
 
 ANTI_WINDUP_MODES = ("none", "conditional_integration")
 
@@ -109,7 +109,7 @@ class PidController(Controller):
         self._neg_i_lim = -self._i_lim
         self._neg_lim = -self.torque_limits
 
-    def step(
+    def law(
         self,
         q: np.ndarray,
         qd: np.ndarray,
@@ -119,7 +119,6 @@ class PidController(Controller):
         dt: float,
     ) -> np.ndarray:
         """One control period; returns u [N·m] (7,) clamped to the torque limits."""
-        q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
         g = self.gains
         e = q_r - q
         ed = qd_r - qd

@@ -40,16 +40,9 @@ from __future__ import annotations
 import numpy as np
 
 from baxter_dac.controllers.base import Controller, saturate
-from baxter_dac.errors import ConfigError
-from baxter_dac.joints import N_JOINTS, TORQUE_LIMITS, joint_vector, per_joint
-
-#: Default natural frequency [rad/s] of the desired error dynamics (see the module docstring).
-TDE_OMEGA_N = 7.0
-#: Default error-dynamics gains (critically damped): K_P = ωn² [1/s²], K_D = 2ωn [1/s].
-TDE_KP = TDE_OMEGA_N**2
-TDE_KD = 2.0 * TDE_OMEGA_N
-#: Scale c of diag(M(q0)) used as M̄ (see the module docstring).
-MBAR_SCALE = 0.17
+from baxter_dac.controllers.defaults import MBAR_SCALE, TDE_KD, TDE_KP, TDE_OMEGA_N  # noqa: F401 (re-exported)
+from baxter_model.errors import ConfigError
+from baxter_model.joints import N_JOINTS, TORQUE_LIMITS, joint_vector, per_joint
 
 
 def default_mbar(model: object, q0: object, scale: float = MBAR_SCALE) -> np.ndarray:
@@ -108,7 +101,7 @@ class TimeDelayEstimationController(Controller):
         self.ed = np.zeros(N_JOINTS)
         self.saturated = np.zeros(N_JOINTS, dtype=bool)
 
-    def step(
+    def law(
         self,
         q: np.ndarray,
         qd: np.ndarray,
@@ -118,7 +111,6 @@ class TimeDelayEstimationController(Controller):
         dt: float,
     ) -> np.ndarray:
         """τ_k = M̄(q̈_r + K_D ė + K_P e) + τ_{k−1} − M̄ q̈_{k−1}; returns τ_k [N·m] (7,) clamped."""
-        q, qd, q_r, qd_r, qdd_r, dt = self._inputs(q, qd, q_r, qd_r, qdd_r, dt)
         e = q_r - q
         ed = qd_r - qd
         if self._qd_prev is None:

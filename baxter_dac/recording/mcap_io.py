@@ -37,8 +37,8 @@ from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Header, Me
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, IndexType, Writer
 
-from baxter_dac.errors import RecordingError
 from baxter_dac.recording import schema as _schema
+from baxter_model.errors import RecordingError
 
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 DEFAULT_MIN_FREE_BYTES = 32 * 1024 * 1024  # free space required at open

@@ -30,16 +30,18 @@ from pathlib import Path
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from baxter_dac.errors import RecordingError
 from baxter_dac.params import ParamSpec
 from baxter_dac.recording.mcap_io import SCENARIO_METADATA_NAME, McapRunWriter
 from baxter_dac.recording.schema import offered_qos_profiles_yaml
-from baxter_dac.ros import topics
-from baxter_dac.ros.main import run_node
-from baxter_dac.ros.params import declare
+from baxter_model.errors import RecordingError
+from baxter_model.ros import topics
+from baxter_model.ros.main import run_node
+from baxter_model.ros.params import declare
 
+LATCHED_RECORD_QOS = QoSProfile(depth=16, history=HistoryPolicy.KEEP_LAST,
+                                reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: topic -> type recorded by default.
 DEFAULT_TOPICS = {
     topics.JOINT_STATES: "sensor_msgs/msg/JointState",
@@ -53,8 +55,13 @@ DEFAULT_TOPICS = {
     topics.SUPPRESS_GRAVITY: "std_msgs/msg/Empty",
     topics.CLOCK: "rosgraph_msgs/msg/Clock",
     topics.SUPERVISOR: "std_msgs/msg/String",
+    topics.ROBOT_DESCRIPTION: "std_msgs/msg/String",
+    topics.TF: "tf2_msgs/msg/TFMessage",
+    topics.TF_STATIC: "tf2_msgs/msg/TFMessage",
     "/rosout": "rcl_interfaces/msg/Log",
 }
+#: latched topics: transient local, and deep enough for one sample of each of several publishers
+LATCHED_TOPICS = (topics.TRAJECTORY, topics.SUPERVISOR, topics.ROBOT_DESCRIPTION, topics.TF_STATIC)
 _SPECS = [
     ParamSpec("output", "str", "run.mcap", "", "MCAP file to write (its directory must exist)", read_only=True),
     ParamSpec("topics", "str[]", sorted(DEFAULT_TOPICS), "", "topics to record (of the known types)",
@@ -175,7 +182,7 @@ class RecorderNode(Node):
             type_name = DEFAULT_TOPICS.get(topic)
             if type_name is None:
                 raise RecordingError(f"topics: {topic!r} is not a known topic ({sorted(DEFAULT_TOPICS)})")
-            q = topics.LATCHED_QOS if topic in (topics.TRAJECTORY, topics.SUPERVISOR) else topics.RECORD_QOS
+            q = LATCHED_RECORD_QOS if topic in LATCHED_TOPICS else topics.RECORD_QOS
             self._subscribe(topic, type_name, q)
         # First checked one period after the start, not at once: a latched sample of a transient-local publisher
         # must reach the transient-local subscription before a volatile publisher of the same topic makes it

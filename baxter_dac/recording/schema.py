@@ -29,7 +29,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2.errors import ReaderError
 from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos
 
-from baxter_dac.errors import RecordingError
+from baxter_model.errors import RecordingError
 
 SEPARATOR = "=" * 80
 # rosbag2_cpp's PRIMITIVE_TYPES and field-type pattern (local_message_definition_source.cpp).

@@ -10,10 +10,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from baxter_dac.joints import index_by_name
-from baxter_dac.ros import topics
-from baxter_dac.ros.convert import stamp_to_s
 from baxter_dac.runlog import Collected
+from baxter_model.joints import index_by_name
+from baxter_model.ros import topics
+from baxter_model.ros.stamps import stamp_to_s
 
 
 class CollectorNode(Node):

@@ -5,31 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from builtin_interfaces.msg import Duration, Time
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from baxter_dac.errors import ShapeError, TrajectoryError
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.trajectory import JointTrajectory
-
-
-def stamp_to_s(stamp: Time) -> float:
-    """[s] from a builtin_interfaces/Time."""
-    return stamp.sec + 1e-9 * stamp.nanosec
-
-
-def s_to_stamp(t: float) -> Time:
-    """builtin_interfaces/Time from seconds (rounded to the nanosecond)."""
-    ns = int(round(t * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def s_to_duration(t: float) -> Duration:
-    """builtin_interfaces/Duration from seconds."""
-    ns = int(round(t * 1e9))
-    return Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
+from baxter_model.errors import ShapeError, TrajectoryError
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros.stamps import s_to_duration, s_to_stamp
 
 #: Plausibility bounds of a measured state: beyond these a message is corrupt, not a state of Baxter's arm.
 MAX_ABS_Q = 2 * np.pi  # [rad] every right-arm joint stays within ±3.06 rad

@@ -21,11 +21,12 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from baxter_dac.joints import JOINT_NAMES
-from baxter_dac.ros import topics
-from baxter_dac.ros.convert import s_to_stamp, stamp_to_s
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros import topics
+from baxter_model.ros.stamps import s_to_stamp, stamp_to_s
 
 FLOOD_RESTAMP_S = 0.005  # [s] how often the flood's messages get a fresh stamp
+CLOCK_DISCOVERY_S = 0.5  # [s] a new /clock writer waits this long (and for a matched reader) before its sample
 
 
 def garbage_state(k: int, stamp: object) -> JointState:
@@ -83,10 +84,12 @@ class FaultInjector(Node):
         self.sent += 1
         return True
 
-    def negative_clock(self, sec: int = -5) -> None:
+    def negative_clock(self, sec: int = -5) -> bool:
         """Publish one ``/clock`` sample at ``sec`` s (a second clock source, a replay, a sim restarting near 0).
 
         On a best-effort writer as well as a reliable one, so rclpy's own time-source readers get it too.
+        The writers are new: the sample goes once both have matched a reader and 0.5 s have passed for the
+        rest of discovery (a sample published before that reaches nobody). Returns whether it was sent.
         """
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
@@ -95,12 +98,17 @@ class FaultInjector(Node):
             self._clock_pubs = [self.create_publisher(Clock, topics.CLOCK, topics.STREAM_PUB_QOS),
                                 self.create_publisher(Clock, topics.CLOCK,
                                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))]
+            self._clock_pubs_t = time.monotonic()
+        if (time.monotonic() - self._clock_pubs_t < CLOCK_DISCOVERY_S
+                or any(p.get_subscription_count() == 0 for p in self._clock_pubs)):
+            return False
         msg = Clock()
         msg.clock.sec = int(sec)
         self.started_ns = self.ended_ns = time.time_ns()
         for pub in self._clock_pubs:
             pub.publish(msg)
         self.sent += 1
+        return True
 
     def start_flood(self, duration_s: float = 4.0, rate_hz: float = 5000.0) -> None:
         """Publish invalid states for ``duration_s`` at about ``rate_hz`` from a background thread."""

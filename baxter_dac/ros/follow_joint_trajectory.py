@@ -34,15 +34,17 @@ from control_msgs.action import FollowJointTrajectory
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.task import Future
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from baxter_dac.errors import BaxterDacError
 from baxter_dac.goal import GoalMonitor, GoalStatus, Tolerances
-from baxter_dac.joints import JOINT_NAMES
 from baxter_dac.loop import Mode
-from baxter_dac.ros.convert import s_to_duration, stamp_to_s, trajectory_from_msg
+from baxter_dac.ros.convert import trajectory_from_msg
 from baxter_dac.ros.goal_check import goal_refusal, merged_tolerances
 from baxter_dac.trajectory import JointTrajectory
+from baxter_model.errors import BaxterDacError
+from baxter_model.joints import JOINT_NAMES
+from baxter_model.ros.stamps import s_to_duration, stamp_to_s
 
 Result = FollowJointTrajectory.Result
 
@@ -54,6 +56,9 @@ class _Job:
     conversion: concurrent.futures.Future  # -> (goal, tolerances, JointTrajectory)
     tolerances: Tolerances | None = None
     monitor: GoalMonitor | None = None
+
+
+PREEMPTED = "Current goal preempted by new incoming action."  # joint_trajectory_controller's text
 
 
 class _RelayedHandle:
@@ -69,10 +74,26 @@ class _RelayedHandle:
         self._send(("feedback", self.gid, serialize_message(fb)))
 
 
-def _decode(data: bytes, defaults: Tolerances) -> tuple:
+def _decode(data: bytes, defaults: Tolerances, hold_q: np.ndarray | None) -> tuple:
     """Worker thread: a relayed goal's message, tolerances and trajectory (raises BaxterDacError)."""
     goal = deserialize_message(data, FollowJointTrajectory.Goal)
-    return goal, merged_tolerances(goal, defaults), trajectory_from_msg(goal.trajectory)
+    return _convert(goal, defaults, hold_q)
+
+
+def _convert(goal: FollowJointTrajectory.Goal, defaults: Tolerances, hold_q: np.ndarray | None) -> tuple:
+    """(goal, tolerances, fallback reason, trajectory); a partial goal's other joints held at ``hold_q`` [rad]."""
+    msg = goal.trajectory
+    missing = [j for j in JOINT_NAMES if j not in msg.joint_names]
+    if missing and hold_q is not None:  # allow_partial_joints_goal: complete every point (JTC's fill_partial_goal)
+        msg = JointTrajectoryMsg(header=msg.header, joint_names=[*msg.joint_names, *missing])
+        extra = [float(hold_q[JOINT_NAMES.index(j)]) for j in missing]
+        for p in goal.trajectory.points:
+            msg.points.append(JointTrajectoryPoint(
+                positions=[*p.positions, *extra],
+                velocities=[*p.velocities, *([0.0] * len(missing))] if len(p.velocities) else [],
+                accelerations=[*p.accelerations, *([0.0] * len(missing))] if len(p.accelerations) else [],
+                time_from_start=p.time_from_start))
+    return (goal, *merged_tolerances(goal, defaults), trajectory_from_msg(msg))
 
 
 def _point(q: np.ndarray, qd: np.ndarray) -> JointTrajectoryPoint:
@@ -88,10 +109,11 @@ class FollowJointTrajectoryServer:
 
     """
 
-    def __init__(self, node: object, defaults: Tolerances, intake: object = None) -> None:
+    def __init__(self, node: object, defaults: Tolerances, intake: object = None, partial: bool = False) -> None:
         """Create the server ``~/follow_joint_trajectory``: in the intake process when ``intake`` is given."""
         self.node = node
         self.defaults = defaults
+        self.partial = partial  # allow_partial_joints_goal
         self._pending: list[_Job] = []
         self.active: _Job | None = None
         self.server = None
@@ -110,7 +132,7 @@ class FollowJointTrajectoryServer:
         kind, gid, *rest = item
         if kind == "goal":
             handle = _RelayedHandle(gid, self._send)
-            job = _Job(handle, None, self.node._validator.submit(_decode, rest[0], self.defaults))
+            job = _Job(handle, None, self.node.inbox.submit(_decode, rest[0], self.defaults, self._hold_q()))
             self._relayed[gid] = job
             self._pending.append(job)
         elif kind == "cancel" and gid in self._relayed:
@@ -119,13 +141,21 @@ class FollowJointTrajectoryServer:
             for job in list(self._relayed.values()):
                 self._finish(job, "aborted", Result.INVALID_GOAL, "the intake process ended")
 
+    def _hold_q(self) -> np.ndarray | None:
+        """[rad] (7,) where a partial goal's other joints stay: the measured position now (None: not partial)."""
+        if not self.partial:
+            return None
+        state = self.node.loop.measured
+        return None if state is None else np.array(state[0], dtype=float)
+
     def _send(self, item: tuple) -> None:
         if self.intake is not None:
             self.intake.send(item)
 
     # ----- goal intake -----
     def _on_goal(self, goal: FollowJointTrajectory.Goal) -> GoalResponse:
-        reason = goal_refusal(goal, int(self.node.values["supervisor.max_trajectory_points"]), self.defaults)
+        reason = goal_refusal(goal, int(self.node.values["supervisor.max_trajectory_points"]), self.defaults,
+                              self.node._now(), self.partial)
         if reason is not None:
             self.node.get_logger().error(f"follow_joint_trajectory: goal rejected: {reason}")
             return GoalResponse.REJECT
@@ -134,13 +164,7 @@ class FollowJointTrajectoryServer:
     async def _execute(self, handle: object) -> Result:
         goal = handle.request
         done = Future()
-        try:
-            merged_tolerances(goal, self.defaults)
-        except BaxterDacError as exc:
-            handle.abort()
-            return Result(error_code=Result.INVALID_GOAL, error_string=str(exc))
-        job = _Job(handle, done, self.node._validator.submit(
-            lambda: (goal, merged_tolerances(goal, self.defaults), trajectory_from_msg(goal.trajectory))))
+        job = _Job(handle, done, self.node.inbox.submit(_convert, goal, self.defaults, self._hold_q()))
         self._pending.append(job)
         status, code, text = await done
         if status == "succeeded":
@@ -180,7 +204,9 @@ class FollowJointTrajectoryServer:
                 continue
             self._pending.remove(job)
             try:
-                goal, job.tolerances, traj = job.conversion.result()
+                goal, job.tolerances, fallback, traj = job.conversion.result()
+                if fallback:  # as joint_trajectory_controller: invalid goal tolerances, the defaults instead
+                    self.node.get_logger().error(f"follow_joint_trajectory: {fallback}")
                 job.handle.request = goal
                 stamp = stamp_to_s(goal.trajectory.header.stamp)
                 line = loop.set_trajectory(traj, stamp, now)
@@ -192,7 +218,7 @@ class FollowJointTrajectoryServer:
                 self._finish(job, "aborted", Result.INVALID_GOAL, f"invalid trajectory: {exc}")
                 continue
             if self.active is not None:
-                self._finish(self.active, "aborted", Result.INVALID_GOAL, "preempted by a new goal")
+                self._finish(self.active, "aborted", Result.INVALID_GOAL, PREEMPTED)
             start = now if stamp <= 0.0 else stamp
             job.monitor = GoalMonitor(job.tolerances, start + traj.end_time)
             self.active = job

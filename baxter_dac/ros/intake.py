@@ -62,9 +62,10 @@ class Intake:
         args = {"fd": theirs.fileno(), "fqn": node.get_fully_qualified_name(), "node_name": f"{node.get_name()}_intake",
                 "namespace": node.get_namespace(), "action": None}
         if action is not None:
-            args["action"] = {"limit": int(action["limit"]), "defaults": {k: np.asarray(v).tolist() if np.ndim(v)
-                                                                          else float(v) for k, v in
-                                                                          dataclasses.asdict(action["defaults"]).items()}}
+            defaults = {k: np.asarray(v).tolist() if np.ndim(v) else float(v)
+                        for k, v in dataclasses.asdict(action["defaults"]).items()}
+            args["action"] = {"limit": int(action["limit"]), "partial": bool(action.get("partial", False)),
+                              "defaults": defaults}
         self._proc = subprocess.Popen(
             ["nice", "-n", str(intake_process.INTAKE_NICE), sys.executable, "-m", "baxter_dac.ros.intake_process",
              json.dumps(args)], pass_fds=(theirs.fileno(),))

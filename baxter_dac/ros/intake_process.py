@@ -24,6 +24,10 @@ import os
 import signal
 import sys
 
+from baxter_dac.goal import Tolerances
+from baxter_dac.ros.goal_check import goal_refusal
+from baxter_model.ros.env import PARENT_PID_VAR, die_with_parent
+
 POLL_PERIOD_S = 0.005  # [s] longest wait for the executor, and for the pipe while an answer is awaited
 INTAKE_NICE = 10  # this process yields the CPU to the control loop
 MAX_PARAM_ENTRIES = 256  # names or parameters in one parameter request, at most
@@ -69,8 +73,6 @@ def serve(conn: object, fqn: str, node_name: str, namespace: str, action: dict |
     from rclpy.serialization import deserialize_message, serialize_message
     from rclpy.signals import SignalHandlerOptions
     from rclpy.task import Future
-
-    from baxter_dac.ros.env import PARENT_PID_VAR, die_with_parent
 
     os.environ[PARENT_PID_VAR] = str(os.getppid())  # its parent is the controller (not the runner it inherited)
     die_with_parent()
@@ -119,15 +121,12 @@ def serve(conn: object, fqn: str, node_name: str, namespace: str, action: dict |
         from control_msgs.action import FollowJointTrajectory
         from rclpy.action import ActionServer, CancelResponse, GoalResponse
 
-        from baxter_dac.goal import Tolerances
-        from baxter_dac.ros.goal_check import goal_refusal
-
         tol = Tolerances(**action["defaults"])
         limit = int(action["limit"])
         Result = FollowJointTrajectory.Result
 
         def on_goal(goal: FollowJointTrajectory.Goal) -> GoalResponse:
-            reason = goal_refusal(goal, limit, tol)
+            reason = goal_refusal(goal, limit, tol, allow_partial_joints_goal=bool(action.get("partial", False)))
             if reason is not None:
                 node.get_logger().error(f"follow_joint_trajectory: goal rejected: {reason}")
                 return GoalResponse.REJECT

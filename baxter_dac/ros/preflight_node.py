@@ -15,7 +15,6 @@ import time
 
 import numpy as np
 
-from baxter_dac.joints import JOINT_NAMES, QD_LIMITS
 from baxter_dac.preflight import (
     PROBE_S,
     PROBE_STOP_RAD,
@@ -26,7 +25,8 @@ from baxter_dac.preflight import (
     checklist,
     classify_probe,
 )
-from baxter_dac.ros import topics
+from baxter_model.joints import JOINT_NAMES, QD_LIMITS
+from baxter_model.ros import topics
 
 LISTEN_S = 3.0  # [s] how long the interface is watched (states counted for the rate)
 DISCOVERY_S = 5.0  # [s] at most, waiting for a first /robot/state and joint state (discovery can take seconds)

@@ -15,12 +15,12 @@ from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from baxter_dac import params as P
-from baxter_dac.ros import topics
 from baxter_dac.ros.clock_guard import guard_time_source
 from baxter_dac.ros.convert import trajectory_to_msg
-from baxter_dac.ros.main import run_node
-from baxter_dac.ros.params import declare
 from baxter_dac.scenario import Scenario
+from baxter_model.ros import topics
+from baxter_model.ros.main import run_node
+from baxter_model.ros.params import declare
 
 _SPECS = [P.ALL_PARAMS[n] for n in ("trajectory.file", "trajectory.motion", "trajectory.amplitude",
                                           "trajectory.time_scale")] + [

@@ -13,7 +13,8 @@ import signal
 import sys
 from collections.abc import Callable
 
-from baxter_dac.errors import BaxterDacError
+from baxter_model.errors import BaxterDacError
+from baxter_model.ros.env import die_with_parent
 
 SPIN_TIMEOUT_S = 0.05  # [s] longest wait of the spin loop: how fast a stop request is seen
 
@@ -35,8 +36,6 @@ def run_node(label: str, factory: Callable[[], object], args: list[str] | None =
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
-
-    from baxter_dac.ros.env import die_with_parent
 
     # A plain flag, no lock: a handler that takes a lock (threading.Event.set) deadlocks when a second signal
     # interrupts the first handler while it holds it (seen: SIGTERM from PR_SET_PDEATHSIG and from the runner).

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from baxter_dac.errors import NonFiniteError, ShapeError
+from baxter_model.errors import NonFiniteError, ShapeError
 
 N_JOINTS = 7
 

@@ -1,6 +1,6 @@
 """Pinocchio rigid-body model of Baxter's right arm (joint order = ``JOINT_NAMES``).
 
-The model is built from :func:`baxter_sim.urdf.reduced_urdf`, so it has exactly the seven
+The model is built from :func:`baxter_model.urdf.reduced_urdf`, so it has exactly the seven
 right-arm joints; everything else (torso, hand, gripper, fingers, payload) is a fixed body
 whose inertia Pinocchio merges into the body of its supporting joint.
 
@@ -23,9 +23,9 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from baxter_dac.errors import ConfigError, ModelError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS, joint_vector
-from baxter_sim.urdf import ModelOptions, reduced_urdf
+from baxter_model.errors import ConfigError, ModelError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS, joint_vector
+from baxter_model.urdf import ModelOptions, reduced_urdf
 
 _F64 = np.dtype(np.float64)
 _SHAPE = (N_JOINTS,)

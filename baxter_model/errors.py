@@ -1,4 +1,4 @@
-"""Typed errors of the baxter_dac package.
+"""Typed errors of baxter_model, baxter_sim and baxter_dac.
 
 Every error raised for bad input derives from :class:`BaxterDacError`, so a
 caller can catch one class. Messages name the offending field and what was

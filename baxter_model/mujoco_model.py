@@ -2,7 +2,7 @@
 
 Build choices (see :func:`build_mujoco_model`):
 
-* The reduced URDF (:func:`baxter_sim.urdf.reduced_urdf`) gets a
+* The reduced URDF (:func:`baxter_model.urdf.reduced_urdf`) gets a
   ``<mujoco><compiler discardvisual="true" fusestatic="true"/></mujoco>`` block, so the fixed
   links (hand, gripper, fingers, camera frames, payload) are fused into the body of joint
   ``right_w2`` exactly as Pinocchio merges them; the model has 7 bodies, 7 hinge joints and
@@ -30,9 +30,9 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
-from baxter_dac.errors import ConfigError, ModelError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS, joint_vector
-from baxter_sim.urdf import ModelOptions, reduced_urdf
+from baxter_model.errors import ConfigError, ModelError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS, joint_vector
+from baxter_model.urdf import ModelOptions, reduced_urdf
 
 #: Default simulation timestep [s].
 DEFAULT_TIMESTEP = 0.001
@@ -71,7 +71,7 @@ def build_mujoco_model(
     """Compile the MuJoCo model of the right arm.
 
     Args:
-        options: model options (shared with :class:`baxter_sim.model.ArmModel`); ``None``
+        options: model options (shared with :class:`baxter_model.pinocchio_model.ArmModel`); ``None``
             means ``ModelOptions()``.
         timestep: [s] integration step, positive and at most 0.01.
         joint_limits: keep the URDF position limits as MuJoCo joint limits (hard stops).

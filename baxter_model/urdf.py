@@ -41,8 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_dac.errors import ConfigError, ModelError
-from baxter_dac.joints import JOINT_NAMES, N_JOINTS
+from baxter_model.errors import ConfigError, ModelError
+from baxter_model.joints import JOINT_NAMES, N_JOINTS
 
 #: Location of the URDF relative to a site-packages directory (cmeel prefix of example-robot-data).
 URDF_RELPATH = Path("cmeel.prefix/share/example-robot-data/robots/baxter_description/urdf/baxter.urdf")

@@ -1,4 +1,4 @@
-"""Declare :class:`~baxter_dac.params.ParamSpec` tables on an rclpy node."""
+"""Declare :class:`~baxter_model.paramspec.ParamSpec` tables on an rclpy node."""
 
 from __future__ import annotations
 
@@ -9,10 +9,9 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from baxter_dac import params as P
-from baxter_dac.errors import ConfigError
-from baxter_dac.params import ParamSpec
-from baxter_dac.paths import find_config
+from baxter_model.errors import ConfigError
+from baxter_model.paramspec import ParamSpec, read_param_file
+from baxter_model.paths import find_config
 
 _ROS_TYPES = {
     "bool": Parameter.Type.BOOL,
@@ -94,7 +93,7 @@ def layer_gains_file(node: Node) -> str | None:
     if not path.is_file():
         raise ConfigError(f"gains_file: {name!r} not found (as given, in {Path.cwd()} or config/); "
                           "give an absolute path")
-    for key, value in P.read_param_file(path).items():
+    for key, value in read_param_file(path).items():
         if key not in overrides:
             overrides[key] = Parameter(key, value=value)
     return str(path.resolve())
