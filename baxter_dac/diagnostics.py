@@ -19,6 +19,17 @@ ROBOT_STATE_STALE_S = 2.0  # [s] a /robot/state older than this is not a robot s
 START_GRACE_S = 2.0  # [s] after start, missing peers are not yet a problem (discovery takes this long)
 
 
+def periods_per_sample(rate_hz: float, control_rate_hz: float) -> int:
+    """Stepped periods between two samples of a stream at ``rate_hz`` [Hz] (0: no stream).
+
+    Counted in periods, not wall time, so that lockstep (faster than real time) and real time give the same
+    samples; a rate at or above the control rate is every period.
+    """
+    if rate_hz <= 0:
+        return 0
+    return max(1, round(control_rate_hz / rate_hz))
+
+
 class Level(enum.IntEnum):
     """diagnostic_msgs/DiagnosticStatus levels."""
 

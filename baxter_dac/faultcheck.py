@@ -31,6 +31,23 @@ def _arm(msg: object) -> np.ndarray:
     return np.asarray(msg.position)[[idx[j] for j in JOINT_NAMES]]
 
 
+def _trajectory_starts(rec: dict[str, list]) -> list[tuple[int, float]]:
+    """(log time [ns], trajectory start [s]) at each change of the trajectory start.
+
+    From the control steps, or in a recording made before ControlStep, from the frame ids of /baxter_dac/reference.
+    """
+    starts: list[tuple[int, float]] = []
+    if "/baxter_dac/control_step" in rec:
+        found = ((lt, float(m.trajectory_start)) for lt, m in rec["/baxter_dac/control_step"])
+    else:
+        found = ((lt, float(m.header.frame_id.split("=", 1)[1]) if m.header.frame_id.startswith("trajectory_start=")
+                  else 0.0) for lt, m in rec.get("/baxter_dac/reference", []))
+    for lt, s in found:
+        if not starts or starts[-1][1] != s:
+            starts.append((lt, s))
+    return starts
+
+
 def analyse(out: Path, scen: Scenario, fault: dict, injector: object = None) -> dict:
     """The row of one fault run: detection [ms], peak |τ| after, worst |e|, supervisor path, log lines.
 
@@ -45,12 +62,7 @@ def analyse(out: Path, scen: Scenario, fault: dict, injector: object = None) -> 
     t_resume = fault.get("ended", t_fault)
     if injector is not None and injector.ended_ns:
         t_resume = injector.ended_ns
-    # trajectory start per clock epoch, from the references' frame ids
-    starts = []  # (log_time, traj_start)
-    for lt, m in rec.get("/baxter_dac/reference", []):
-        s = float(m.header.frame_id.split("=", 1)[1]) if m.header.frame_id.startswith("trajectory_start=") else 0.0
-        if not starts or starts[-1][1] != s:
-            starts.append((lt, s))
+    starts = _trajectory_starts(rec)
     errs, last_errs = [], []
     prev = -np.inf
     for lt, m in rec.get("/sim/true_joint_states", []):

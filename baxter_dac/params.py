@@ -190,6 +190,12 @@ CONTROLLER_NODE_PARAMS = [
     ParamSpec("suppress_gravity_compensation", "bool", False, "",
               "publish std_msgs/Empty on the suppress topic each period (robot adds no g(q))"),
     ParamSpec("reset_on_new_trajectory", "bool", False, "", "reset adaptive states when a new trajectory starts"),
+    ParamSpec("diagnostics.decimation", "int", 1, "",
+              "publish /baxter_dac/control_step (baxter_dac_msgs/ControlStep) every N-th stepped period", 1, 100000,
+              read_only=True),
+    ParamSpec("diagnostics.reference_rate_hz", "float", 50.0, "Hz",
+              "rate of /baxter_dac/reference (sensor_msgs/JointState of the reference, for a viewer's ghost "
+              "robot), counted in stepped periods of control_rate_hz; 0: off", 0.0, 10000.0, read_only=True),
 ]
 
 #: The controller node's ROS interfaces: bring-up of the real robot, action server, state topics.

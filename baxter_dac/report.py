@@ -20,11 +20,14 @@ from baxter_dac.recording.mcap_io import (
     run_is_complete,
     topic_info,
 )
-from baxter_dac.runlog import Collected, log_from_collected
+from baxter_dac.runlog import SIGNAL_FIELDS, STEP_FIELDS, Collected, log_from_collected
 from baxter_dac.trajectory import MAX_DURATION_S
 from baxter_model.errors import RecordingError
 from baxter_model.joints import JOINT_NAMES
 from baxter_model.ros import topics
+
+#: the per-period topics of recordings made before ControlStep
+LEGACY_STEP_TOPICS = (topics.REFERENCE, topics.TRACKING_ERROR, topics.ADAPTIVE_SIGNALS, topics.STEP_TIME)
 
 
 class AmbiguousRecordingError(RecordingError):
@@ -84,6 +87,8 @@ def _take(msg: object, topic: str, c: Collected, bad: Callable[[str], None], dup
             _put(c.truth, _stamp(msg), arm[0], topic, duplicates)
         else:
             _put(c.state, _stamp(msg), arm[:2], topic, duplicates)
+    elif topic == topics.CONTROL_STEP:
+        return _take_step(msg, c, bad, duplicates)
     elif topic == topics.ADAPTIVE_SIGNALS:
         if len(msg.data) == 35:
             c.signals.append(np.asarray(msg.data, dtype=float).reshape(5, 7))
@@ -101,6 +106,44 @@ def _take(msg: object, topic: str, c: Collected, bad: Callable[[str], None], dup
             return msg
         bad(topic)
     return None
+
+
+def _step_arrays(msg: object) -> dict[str, np.ndarray] | None:
+    """A ControlStep's per-joint arrays in JOINT_NAMES order (signals only when all five are there), or None."""
+    names = list(msg.name)
+    lookup = {n: i for i, n in enumerate(names)}
+    if len(lookup) != len(names) or any(j not in lookup for j in JOINT_NAMES):
+        return None
+    idx = [lookup[j] for j in JOINT_NAMES]
+    out = {}
+    for field in STEP_FIELDS + SIGNAL_FIELDS:
+        v = np.asarray(getattr(msg, field), dtype=float)
+        if len(v) == 0 and field in SIGNAL_FIELDS:
+            continue
+        if len(v) != len(names) or not np.all(np.isfinite(v)):
+            return None
+        out[field] = v[idx]
+    if 0 < sum(f in out for f in SIGNAL_FIELDS) < len(SIGNAL_FIELDS):
+        return None
+    return out
+
+
+def _take_step(msg: object, c: Collected, bad: Callable[[str], None], duplicates: dict[str, int]) -> float | None:
+    """File a ControlStep (reference, error, signals, step time); return its trajectory start [s]."""
+    arrays = _step_arrays(msg)
+    start = float(msg.trajectory_start)
+    if arrays is None or not math.isfinite(start) or not math.isfinite(msg.step_time_us):
+        bad(topics.CONTROL_STEP)
+        return None
+    stamp = _stamp(msg)
+    ref = (arrays["position_ref"], arrays["velocity_ref"], arrays["acceleration_ref"])
+    _put(c.reference, stamp, ref, topics.CONTROL_STEP, duplicates)
+    _put(c.error, stamp, (arrays["position_error"], arrays["velocity_error"], arrays["command"]),
+         topics.CONTROL_STEP, duplicates)
+    if "f" in arrays:
+        c.signals.append(np.stack([arrays[f] for f in SIGNAL_FIELDS]))
+    c.step_us.append(float(msg.step_time_us))
+    return start
 
 
 def _number(params: dict, key: str, default: float, path: Path) -> float:
@@ -140,9 +183,13 @@ def load_run(path: str | Path) -> tuple[RunLog, dict[str, object]]:
     c = Collected()
     traj_msg = None
     t_start = None
-    wanted = [topics.REFERENCE, topics.TRACKING_ERROR, topics.TRUE_JOINT_STATES, topics.JOINT_STATES,
-              topics.ADAPTIVE_SIGNALS, topics.STEP_TIME, topics.JOINT_COMMAND, topics.TRAJECTORY]
-    publishers = {t: len(i["qos"]) for t, i in topic_info(path).items() if t in wanted}
+    info = topic_info(path)
+    # Since ControlStep, one message per period holds reference, error, signals and step time; a recording
+    # made before it has the four topics of LEGACY_STEP_TOPICS instead (its /baxter_dac/reference then is the
+    # full-rate reference; now it is a viewer's decimated copy, not read).
+    per_period = [topics.CONTROL_STEP] if topics.CONTROL_STEP in info else list(LEGACY_STEP_TOPICS)
+    wanted = [*per_period, topics.TRUE_JOINT_STATES, topics.JOINT_STATES, topics.JOINT_COMMAND, topics.TRAJECTORY]
+    publishers = {t: len(i["qos"]) for t, i in info.items() if t in wanted}
     several = sorted(t for t, n in publishers.items() if n > 1)
     if several:
         raise AmbiguousRecordingError(f"{path}: more than one publisher on {several}: the result would mix "
@@ -159,7 +206,7 @@ def load_run(path: str | Path) -> tuple[RunLog, dict[str, object]]:
         except (AttributeError, TypeError, ValueError, IndexError):  # a foreign type under one of our topics
             bad(m.topic)
             continue
-        if found is not None and m.topic == topics.REFERENCE:
+        if found is not None and m.topic in (topics.REFERENCE, topics.CONTROL_STEP):
             t_start = found
         elif found is not None:
             traj_msg = found
@@ -175,9 +222,9 @@ def load_run(path: str | Path) -> tuple[RunLog, dict[str, object]]:
             f"({', '.join(f'{t}: {n}' for t, n in sorted(duplicates.items()))}): foreign messages make the "
             "result ambiguous; no result is given")
     if not c.reference:
-        raise RecordingError(f"{path}: no {topics.REFERENCE} messages (was the controller running?)")
+        raise RecordingError(f"{path}: no {per_period[0]} messages (was the controller running?)")
     if t_start is None:
-        raise RecordingError(f"{path}: {topics.REFERENCE} does not say when the trajectory started")
+        raise RecordingError(f"{path}: {per_period[0]} does not say when the trajectory started")
     duration = _number(params, "duration_s", 0.0, path) if params.get("duration_s") else 0.0  # 0: the trajectory's end
     if duration > MAX_DURATION_S:
         print(f"WARNING: {path}: stored duration_s = {duration:g} s is beyond {MAX_DURATION_S:g} s; "

@@ -18,6 +18,12 @@ class RunError(BaxterDacError, RuntimeError):
     """A demo run failed (a node died, or the run did not finish in time)."""
 
 
+#: ControlStep's per-joint fields (baxter_dac_msgs/msg/ControlStep.msg) and the DAC's signals, in the row
+#: order of the (5, 7) signal arrays of :class:`Collected` (as /baxter_dac/adaptive_signals had them)
+STEP_FIELDS = ("position_ref", "velocity_ref", "acceleration_ref", "position_error", "velocity_error", "command")
+SIGNAL_FIELDS = ("f", "k1", "k2", "z1", "z2")
+
+
 @dataclasses.dataclass
 class Collected:
     """What the runner heard on the topics, by stamp."""
@@ -50,7 +56,7 @@ def log_from_collected(c: Collected, t_start: float, torque_limits: np.ndarray, 
     sigs = {}
     if len(c.signals) >= n0 + len(stamps):
         arr = np.array(c.signals[n0:n0 + len(stamps)])
-        for i, name in enumerate(("f", "k1", "k2", "z1", "z2")):
+        for i, name in enumerate(SIGNAL_FIELDS):
             sigs[name] = arr[:, i, :]
     return RunLog(
         t=np.array(stamps) - t_start, q=q, qd=qd, q_r=q_r, qd_r=qd_r, qdd_r=qdd_r, tau=tau,

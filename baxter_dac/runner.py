@@ -142,6 +142,8 @@ class Runner:
         values["trigger"] = "on_state" if self.mode == "lockstep" else "timer"
         if not self.scenario["gravity_compensation"]:
             values["suppress_gravity_compensation"] = True
+        if not self.arm:  # the reference JointState only feeds the ghost robot
+            values["diagnostics.reference_rate_hz"] = 0.0
 
         base = self.scenario.path.parent if self.scenario.path else None
         for key in ("trajectory.file", "gains_file"):  # the nodes run elsewhere: absolute paths
@@ -219,11 +221,8 @@ class Runner:
                                                     "AMENT_PREFIX_PATH")})
         ctx = rclpy.Context()
         rclpy.init(context=ctx, args=[], signal_handler_options=SignalHandlerOptions.NO)
-        node = CollectorNode(ctx, full=not self.record)  # with a recording, the metrics come from the file
-        self._collector = node
         ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(node)
-        recorder = traj_node = None
+        recorder = traj_node = node = None
         self.recorder_summary = ""
         self.recorder_lost: dict[str, int] = {}
         try:
@@ -233,9 +232,15 @@ class Runner:
                 # process was seen to stay undiscovered by some of the others.
                 rec = {"output": str(self.out / "run.mcap"), "scenario_file": str(self.param_file)}
                 if not self.arm:
-                    rec["topics"] = sorted(t for t in DEFAULT_TOPICS if t not in ARM_TOPICS)
+                    rec["topics"] = sorted(t for t in DEFAULT_TOPICS if t not in (*ARM_TOPICS, topics.REFERENCE))
                 recorder = RecorderNode(ctx, rec)
                 ex.add_node(recorder)
+            # With a recording, the metrics come from the file and the run's fast streams are subscribed to once,
+            # by the recorder: the collector follows the run from the recorder's newest messages.
+            node = CollectorNode(ctx, full=recorder is None,
+                                 latest=recorder.latest.get if recorder is not None else None)
+            self._collector = node
+            ex.add_node(node)
             if self.live_view_port is not None:
                 self.live_view = LiveViewNode(ctx, {"port": int(self.live_view_port)})
                 ex.add_node(self.live_view)
@@ -262,7 +267,7 @@ class Runner:
             # Discovery can lag by seconds: start the trajectory (and so the motion) only once this process
             # is matched to every stream of the sim and the controller, so the record is complete from t = 0.
             streams = [topics.JOINT_STATES, topics.TRUE_JOINT_STATES, topics.CLOCK, topics.JOINT_COMMAND,
-                       topics.REFERENCE, topics.TRACKING_ERROR, topics.STEP_TIME]
+                       topics.CONTROL_STEP]
 
             def ready() -> bool:
                 listener = recorder if recorder is not None else node
@@ -329,7 +334,8 @@ class Runner:
                 self.injector.join()
                 self.injector.destroy_node()
             ex.shutdown()
-            node.destroy_node()
+            if node is not None:
+                node.destroy_node()
             rclpy.try_shutdown(context=ctx)
 
     def _spin(self, ex, timeout_s: float) -> None:  # noqa: ANN001

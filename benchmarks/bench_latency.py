@@ -4,7 +4,7 @@ For each rate (100 Hz, 1 kHz) two node processes are measured one after the othe
 **floor**, ``benchmarks/echo_node.py`` (an rclpy node that answers each state at once, no control law),
 and the controller node (``trigger: on_state``, DAC). This process publishes joint states at the rate, each
 with its own header.stamp, and records when each answer arrives. Answers are paired with the states
-**by stamp**: both nodes echo the answered state's stamp in the header of /baxter_dac/tracking_error
+**by stamp**: both nodes echo the answered state's stamp in the header of /baxter_dac/control_step
 (published right after the command), so a missed state is only a miss and cannot shift the pairing of
 the others. The latency is receipt of that echo − publication of the state.
 
@@ -35,6 +35,7 @@ for k, v in localhost_env().items():
     os.environ.setdefault(k, v)
 
 import rclpy  # noqa: E402
+from baxter_dac_msgs.msg import ControlStep  # noqa: E402
 from rosutil import NodeProcess, spin_for, spin_until  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
@@ -86,14 +87,14 @@ def measure(kind: str, rate: float, seconds: float, tmp: Path) -> dict:
     ex.add_node(node)
     answered: dict[tuple[int, int], float] = {}  # state stamp -> receipt time [s]
     node.create_subscription(
-        JointState, topics.TRACKING_ERROR,
+        ControlStep, topics.CONTROL_STEP,
         lambda m: answered.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), time.perf_counter()),
         topics.RECORD_QOS)
     spub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_QOS)
     tpub = node.create_publisher(type(trajectory_to_msg(default_trajectory())), topics.TRAJECTORY, topics.LATCHED_QOS)
     traj = default_trajectory()
     try:
-        spin_until(ex, lambda: spub.get_subscription_count() > 0 and node.count_publishers(topics.TRACKING_ERROR) > 0,
+        spin_until(ex, lambda: spub.get_subscription_count() > 0 and node.count_publishers(topics.CONTROL_STEP) > 0,
                    30)
         tpub.publish(trajectory_to_msg(traj))
         spin_for(ex, 1.0)
@@ -155,7 +156,7 @@ def main() -> int:
                        res["controller"]["p50_ms"] / res["echo"]["p50_ms"]))
     for rate, r99, r50 in ratios:
         print(f"{rate:g} Hz: p99 controller / p99 echo = {r99:.2f}; p50 ratio {r50:.2f}")
-    print("latency: receipt of /baxter_dac/tracking_error − publication of the state it echoes (paired by stamp)")
+    print("latency: receipt of /baxter_dac/control_step − publication of the state it echoes (paired by stamp)")
     return 0
 
 

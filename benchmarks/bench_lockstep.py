@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
+from baxter_dac_msgs.msg import ControlStep
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
@@ -42,13 +43,13 @@ def ping_pong(rounds: int) -> float:
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     got: list[int] = []
-    node.create_subscription(JointState, topics.TRACKING_ERROR, lambda m: got.append(m.header.stamp.nanosec),
+    node.create_subscription(ControlStep, topics.CONTROL_STEP, lambda m: got.append(m.header.stamp.nanosec),
                              topics.STREAM_QOS)
     pub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_QOS)
     times = []
     try:
         deadline = time.monotonic() + 30
-        while (pub.get_subscription_count() == 0 or not node.get_publishers_info_by_topic(topics.TRACKING_ERROR)) \
+        while (pub.get_subscription_count() == 0 or not node.get_publishers_info_by_topic(topics.CONTROL_STEP)) \
                 and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.05)
         time.sleep(0.5)
@@ -75,7 +76,7 @@ def lockstep_period(rate: float, out: Path) -> tuple[float, int]:
     """Median-free mean wall period [s] of a lockstep demo at ``rate`` Hz, and the number of periods."""
     scen = Scenario.load(None, {"control_rate_hz": rate})
     Runner(scen, "lockstep", out).run(progress=False)
-    t = sorted(m.log_time_ns for m in read_run(out / "run.mcap", [topics.REFERENCE]))
+    t = sorted(m.log_time_ns for m in read_run(out / "run.mcap", [topics.CONTROL_STEP]))
     return (t[-1] - t[0]) * 1e-9 / max(len(t) - 1, 1), len(t)
 
 

@@ -2,8 +2,8 @@
 
 Same shape as the controller node's state → command path, minus the loop core and the law: the package's
 ``run_node`` spin loop (SingleThreadedExecutor), the controller's QoS under ``trigger: on_state``, the
-state converted by ``arm_state``, one JointCommand on the command topic and one JointState on
-/baxter_dac/tracking_error whose header.stamp is the answered state's (as the controller node does, for
+state converted by ``arm_state``, one JointCommand on the command topic and one ControlStep on
+/baxter_dac/control_step whose header.stamp is the answered state's (as the controller node does, for
 pairing).
 Run: .venv/bin/python benchmarks/echo_node.py (bench_latency.py starts it)
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 
 from baxter_core_msgs.msg import JointCommand
+from baxter_dac_msgs.msg import ControlStep
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -30,7 +31,7 @@ class EchoNode(Node):
         """Create the subscription and the two publishers."""
         super().__init__("bench_echo")
         self.cmd_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.STREAM_QOS)
-        self.err_pub = self.create_publisher(JointState, topics.TRACKING_ERROR, topics.STREAM_QOS)
+        self.err_pub = self.create_publisher(ControlStep, topics.CONTROL_STEP, topics.STREAM_QOS)
         # The controller node's state QoS under trigger on_state (every state answered; a backlog of 2 at most).
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, topics.ON_STATE_QOS)
         self._cache: dict = {}
@@ -46,7 +47,8 @@ class EchoNode(Node):
         cmd.names = list(JOINT_NAMES)
         cmd.command = [float(x) for x in q]
         self.cmd_pub.publish(cmd)
-        err = JointState(name=list(JOINT_NAMES), position=q.tolist(), velocity=qd.tolist(), effort=cmd.command)
+        err = ControlStep(name=list(JOINT_NAMES), position_error=q.tolist(), velocity_error=qd.tolist(),
+                          command=cmd.command)
         err.header.stamp = msg.header.stamp
         self.err_pub.publish(err)
         self.answered += 1

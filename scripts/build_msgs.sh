@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Build the in-tree interface packages msgs/baxter_core_msgs, msgs/tf2_msgs (TFMessage) and msgs/control_msgs (a subset:
-# FollowJointTrajectory and its messages) into the project venv.
+# Build the in-tree interface packages msgs/baxter_core_msgs, msgs/tf2_msgs (TFMessage), msgs/control_msgs (a subset:
+# FollowJointTrajectory and its messages) and this project's own msgs/baxter_dac_msgs into the project venv.
 #
 # Usage: scripts/build_msgs.sh [VENV]        (VENV defaults to <repo>/.venv)
 #
@@ -34,7 +34,7 @@ VENV="$(cd "$VENV_ARG" && pwd)"
 PY="$VENV/bin/python"
 [[ -x "$PY" ]] || die "'$PY' not found: '$VENV' is not a venv"
 
-PKGS=(baxter_core_msgs control_msgs tf2_msgs)
+PKGS=(baxter_core_msgs control_msgs tf2_msgs baxter_dac_msgs)
 for PKG in "${PKGS[@]}"; do
   [[ -f "$REPO/msgs/$PKG/package.xml" ]] || die "package source '$REPO/msgs/$PKG' not found"
 done
@@ -84,6 +84,9 @@ assert deserialize_message(serialize_message(msg), JointCommand) == msg
 from baxter_core_msgs.srv import SolvePositionIK
 from control_msgs.action import FollowJointTrajectory
 from tf2_msgs.msg import TFMessage
+from baxter_dac_msgs.msg import ControlStep
+step = ControlStep(name=["right_s0"], k1=[2.0], supervisor=ControlStep.HOLD)
+assert deserialize_message(serialize_message(step), ControlStep) == step
 goal = FollowJointTrajectory.Goal()
 goal.trajectory.joint_names = ["right_s0"]
 assert deserialize_message(serialize_message(goal), FollowJointTrajectory.Goal) == goal

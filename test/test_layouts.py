@@ -36,6 +36,19 @@ def test_the_foxglove_layout_shows_recorded_topics_only() -> None:
     assert read and set(read) <= set(DEFAULT_TOPICS) | scripts, set(read) - set(DEFAULT_TOPICS) - scripts
 
 
+def test_every_plotted_field_is_a_field_of_the_recorded_type() -> None:
+    """Each plot path's first field (``/topic.field[i]``) is a field of the message type recorded on that topic."""
+    from baxter_dac.recording.recorder_node import message_class
+
+    layout = json.loads(FOXGLOVE.read_text())
+    paths = [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
+    fields = [re.match(r"(/[^.]+)\.([a-z_0-9]+)", p).groups() for p in paths if "." in p]
+    fields = [(t, f) for t, f in fields if t in DEFAULT_TOPICS]  # not the layout's own scripts' outputs
+    assert len(fields) >= 21  # error, torque and k1 of 7 joints
+    for topic, field in fields:
+        assert field in message_class(DEFAULT_TOPICS[topic]).get_fields_and_field_types(), (topic, field)
+
+
 def test_the_foxglove_3d_panel_draws_the_robot_and_its_ghost() -> None:
     """Two URDF layers on /robot_description: the measured robot and the reference under 'reference/'."""
     three = next(c for k, c in json.loads(FOXGLOVE.read_text())["configById"].items() if k.startswith("3D!"))

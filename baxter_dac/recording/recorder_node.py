@@ -47,10 +47,8 @@ DEFAULT_TOPICS = {
     topics.JOINT_STATES: "sensor_msgs/msg/JointState",
     topics.JOINT_COMMAND: "baxter_core_msgs/msg/JointCommand",
     topics.TRAJECTORY: "trajectory_msgs/msg/JointTrajectory",
+    topics.CONTROL_STEP: "baxter_dac_msgs/msg/ControlStep",
     topics.REFERENCE: "sensor_msgs/msg/JointState",
-    topics.TRACKING_ERROR: "sensor_msgs/msg/JointState",
-    topics.ADAPTIVE_SIGNALS: "std_msgs/msg/Float64MultiArray",
-    topics.STEP_TIME: "std_msgs/msg/Float64",
     topics.TRUE_JOINT_STATES: "sensor_msgs/msg/JointState",
     topics.SUPPRESS_GRAVITY: "std_msgs/msg/Empty",
     topics.CLOCK: "rosgraph_msgs/msg/Clock",
@@ -173,6 +171,7 @@ class RecorderNode(Node):
             self.writer.add_attachment(p.name, text.encode(), "application/yaml")
         self.failed: dict[str, int] = {}
         self.received: dict[str, int] = {}
+        self.latest: dict[str, bytes] = {}  # topic -> the newest message's CDR bytes (the runner's progress)
         self.gaps = SequenceGaps()
         # topic -> [ns] system time the middleware received the last message handled on it
         self.last_received_by_topic: dict[str, int] = {}
@@ -221,6 +220,7 @@ class RecorderNode(Node):
                 self.gaps.see(topic, info.get("publication_sequence_number"), self.count_publishers)
             log_ns = received if received > 0 else now
             self.last_received_by_topic[topic] = log_ns
+            self.latest[topic] = data
             try:
                 if topic not in self._channels:
                     infos = self.get_publishers_info_by_topic(topic)

@@ -2,36 +2,49 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from baxter_core_msgs.msg import JointCommand
+from baxter_dac_msgs.msg import ControlStep
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray, String
+from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from baxter_dac.runlog import Collected
+from baxter_dac.runlog import SIGNAL_FIELDS, STEP_FIELDS, Collected
 from baxter_model.joints import index_by_name
 from baxter_model.ros import topics
 from baxter_model.ros.stamps import stamp_to_s
 
 
 class CollectorNode(Node):
-    """Collects references, errors, torques, states and adaptive signals by stamp."""
+    """Follows the run: its progress, the supervisor, the robot's state; without a recording, also collects it.
 
-    def __init__(self, context: object = None, full: bool = True) -> None:
+    Args:
+        context: the rclpy context.
+        full: collect references, errors, torques, states and adaptive signals by stamp (a run without a
+            recording); else only follow the run.
+        latest: with ``full=False``, a function giving the newest CDR bytes of a topic (the recorder's
+            :attr:`~baxter_dac.recording.recorder_node.RecorderNode.latest`): progress and the clock are read
+            there, so the run's fast streams are subscribed to once, by the recorder.
+
+    """
+
+    def __init__(self, context: object = None, full: bool = True,
+                 latest: Callable[[str], bytes | None] | None = None) -> None:
         """Subscribe to the run's topics (``full=False``: only what the runner needs to follow the run)."""
         super().__init__("baxter_dac_runner", context=context)
         self.data = Collected()
         self.full = full
-        self.last_stamp = -np.inf
+        self._latest = latest if not full else None
+        self._last_stamp = -np.inf
         self.newest: dict[str, float] = {}  # stream -> [s] newest stamp heard (the streams keyed by stamp)
         self._counted: tuple[float, int] = (np.nan, 0)  # caught_up: (stamp, references up to it)
-        self.progress_s = -np.inf  # [s] trajectory time of the newest reference (survives a clock restart)
-        self.clock = None
-        q = topics.RECORD_QOS
-        self._sub(JointState, topics.REFERENCE, self._on_ref, q)
-        self._sub(Clock, topics.CLOCK, self._on_clock, 10)
+        self._progress_s = -np.inf  # [s] trajectory time of the newest control step (survives a clock restart)
+        self._clock = None
         self.trajectory_stamp = None  # [s] header stamp of the trajectory (0 = on receipt)
         self._sub(JointTrajectoryMsg, topics.TRAJECTORY,
                   lambda m: setattr(self, "trajectory_stamp", stamp_to_s(m.header.stamp)), topics.LATCHED_QOS)
@@ -44,13 +57,15 @@ class CollectorNode(Node):
             self._sub(AssemblyState, topics.ROBOT_STATE, lambda m: setattr(self, "robot_enabled", bool(m.enabled)), 10)
         except ImportError:
             self.robot_enabled = True
+        if self._latest is not None:
+            return
+        q = topics.RECORD_QOS
+        self._sub(ControlStep, topics.CONTROL_STEP, self._on_step, q)
+        self._sub(Clock, topics.CLOCK, self._on_clock, 10)
         if not full:
             return
-        self._sub(JointState, topics.TRACKING_ERROR, self._on_err, q)
         self._sub(JointState, topics.TRUE_JOINT_STATES, self._on_truth, q)
         self._sub(JointState, topics.JOINT_STATES, self._on_state, q)
-        self._sub(Float64MultiArray, topics.ADAPTIVE_SIGNALS, self._on_sig, q)
-        self._sub(Float64, topics.STEP_TIME, lambda m: self.data.step_us.append(m.data), q)
         self._sub(JointCommand, topics.JOINT_COMMAND, lambda m: self.data.commands.append(np.array(m.command)), q)
 
     def _sub(self, *args: object) -> object:
@@ -58,31 +73,66 @@ class CollectorNode(Node):
         return self.create_subscription(*args, event_callbacks=topics.QUIET_SUB)
 
     def _on_clock(self, msg: Clock) -> None:
-        self.clock = stamp_to_s(msg.clock)
+        self._clock = stamp_to_s(msg.clock)
+
+    def _peek_step(self) -> None:
+        """Progress from the recorder's newest ControlStep (deserialised here, once per ask)."""
+        data = self._latest(topics.CONTROL_STEP)
+        if data is not None and data is not self._peeked:
+            self._peeked = data
+            self._note_step(deserialize_message(data, ControlStep))
+
+    _peeked: bytes | None = None
+
+    @property
+    def clock(self) -> float | None:
+        """[s] the newest /clock heard (None before the first)."""
+        if self._latest is not None:
+            data = self._latest(topics.CLOCK)
+            return None if data is None else stamp_to_s(deserialize_message(data, Clock).clock)
+        return self._clock
+
+    @property
+    def progress_s(self) -> float:
+        """[s] trajectory time of the newest control step (-inf before the first)."""
+        if self._latest is not None:
+            self._peek_step()
+        return self._progress_s
+
+    @property
+    def last_stamp(self) -> float:
+        """[s] stamp of the newest control step (-inf before the first)."""
+        if self._latest is not None:
+            self._peek_step()
+        return self._last_stamp
+
+    def _note_step(self, msg: ControlStep) -> float:
+        stamp = stamp_to_s(msg.header.stamp)
+        self._last_stamp = max(self._last_stamp, stamp)
+        self._progress_s = stamp - float(msg.trajectory_start)
+        return stamp
 
     def _arm(self, msg: JointState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         idx = index_by_name(msg.name)
         return (np.asarray(msg.position)[idx], np.asarray(msg.velocity)[idx], np.asarray(msg.effort)[idx])
 
-    def _on_ref(self, msg: JointState) -> None:
-        stamp = stamp_to_s(msg.header.stamp)
-        self.data.reference[stamp] = self._arm(msg) if self.full else ()
+    def _on_step(self, msg: ControlStep) -> None:
+        stamp = self._note_step(msg)
         self._heard("reference", stamp)
-        self.last_stamp = max(self.last_stamp, stamp)
-        frame = msg.header.frame_id
-        if frame.startswith("trajectory_start="):
-            try:
-                self.progress_s = stamp - float(frame.split("=", 1)[1])
-            except ValueError:
-                pass
+        if not self.full:
+            self.data.reference[stamp] = ()
+            return
+        idx = index_by_name(msg.name)
+        a = {f: np.asarray(getattr(msg, f))[idx] for f in STEP_FIELDS}
+        self.data.reference[stamp] = (a["position_ref"], a["velocity_ref"], a["acceleration_ref"])
+        self.data.error[stamp] = (a["position_error"], a["velocity_error"], a["command"])
+        self._heard("error", stamp)
+        if len(msg.f):
+            self.data.signals.append(np.stack([np.asarray(getattr(msg, f))[idx] for f in SIGNAL_FIELDS]))
+        self.data.step_us.append(msg.step_time_us)
 
     def _heard(self, stream: str, stamp: float) -> None:
         self.newest[stream] = max(self.newest.get(stream, -np.inf), stamp)
-
-    def _on_err(self, msg: JointState) -> None:
-        stamp = stamp_to_s(msg.header.stamp)
-        self.data.error[stamp] = self._arm(msg)
-        self._heard("error", stamp)
 
     def _on_truth(self, msg: JointState) -> None:
         stamp = stamp_to_s(msg.header.stamp)
@@ -101,6 +151,8 @@ class CollectorNode(Node):
         Each subscription is its own queue: when the reference reaches the end, the error stream of the same
         control steps can still be queued behind it (a CI run lost the last 23 of 601 samples that way).
         """
+        if self._latest is not None:
+            return self.last_stamp >= stamp - 1e-9
         streams = ("reference", "error", "truth", "state") if self.full else ("reference",)
         if not all(self.newest.get(s, -np.inf) >= stamp - 1e-9 for s in streams):
             return False
@@ -116,9 +168,6 @@ class CollectorNode(Node):
         n = self._counted[1]
         return (len(self.data.step_us) >= n and len(self.data.commands) >= n
                 and (not self.data.signals or len(self.data.signals) >= n))
-
-    def _on_sig(self, msg: Float64MultiArray) -> None:
-        self.data.signals.append(np.asarray(msg.data).reshape(5, 7))
 
     def matched(self, names: list[str]) -> bool:
         """Whether each topic in ``names`` has a matched publisher on this node's subscriptions."""

@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 from baxter_core_msgs.msg import JointCommand
+from baxter_dac_msgs.msg import ControlStep
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -19,7 +20,7 @@ from rclpy.node import Node
 from rclpy.parameter_service import ParameterService
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray, MultiArrayDimension, String, UInt16
+from std_msgs.msg import Bool, Empty, Float64, String, UInt16
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from baxter_dac.diagnostics import Snapshot, Status, loop_status
@@ -27,11 +28,13 @@ from baxter_dac.input_health import SimClock
 from baxter_dac.loop import POSITION, TORQUE, Mode, Output
 from baxter_dac.robot_policy import Action, Request, RobotPolicy, RobotState
 from baxter_dac.ros.intake import Intake
+from baxter_dac.runlog import SIGNAL_FIELDS, STEP_FIELDS
 from baxter_model.joints import JOINT_NAMES
 from baxter_model.ros import topics
 from baxter_model.ros.stamps import s_to_stamp
 
-SIGNALS = ("f", "k1", "k2", "z1", "z2")  # rows of /baxter_dac/adaptive_signals
+_SUPERVISOR_CODE = {Mode.IDLE: ControlStep.IDLE, Mode.ACTIVE: ControlStep.ACTIVE, Mode.HOLD: ControlStep.HOLD,
+                    Mode.RECOVERING: ControlStep.RECOVERING}
 _TOPIC_NAMES = {"states": topics.JOINT_STATES, "command": topics.JOINT_COMMAND, "robot_state": topics.ROBOT_STATE}
 
 
@@ -43,17 +46,28 @@ def _views(msg: object, *fields: str) -> tuple[np.ndarray, ...]:
 class LoopOutputs:
     """The command, the per-period diagnostics topics and the supervisor's state, on ``node``."""
 
-    def __init__(self, node: Node, suppress_gravity: bool, suppress_cuff: bool) -> None:
-        """Create the publishers and the prebuilt messages."""
+    def __init__(self, node: Node, suppress_gravity: bool, suppress_cuff: bool, step_every: int = 1,
+                 reference_every: int = 0) -> None:
+        """Create the publishers and the prebuilt messages.
+
+        Args:
+            node: the controller node.
+            suppress_gravity: send suppress_gravity_compensation with each torque command.
+            suppress_cuff: send suppress_cuff_interaction with each torque command.
+            step_every: publish a ControlStep every this many stepped periods (``diagnostics.decimation``).
+            reference_every: publish the reference as a JointState every this many (0: not at all).
+
+        """
         quiet = {"event_callbacks": topics.QUIET_PUB}
         self.cmd_pub = node.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.STREAM_PUB_QOS)
         self.suppress_pub = node.create_publisher(Empty, topics.SUPPRESS_GRAVITY, 10, **quiet)
         self.cuff_pub = node.create_publisher(Empty, topics.SUPPRESS_CUFF, 10, **quiet) if suppress_cuff else None
-        self.ref_pub = node.create_publisher(JointState, topics.REFERENCE, topics.STREAM_PUB_QOS, **quiet)
-        self.err_pub = node.create_publisher(JointState, topics.TRACKING_ERROR, topics.STREAM_PUB_QOS, **quiet)
-        self.sig_pub = node.create_publisher(Float64MultiArray, topics.ADAPTIVE_SIGNALS, topics.STREAM_PUB_QOS,
-                                             **quiet)
-        self.step_pub = node.create_publisher(Float64, topics.STEP_TIME, topics.STREAM_PUB_QOS, **quiet)
+        self.step_pub = node.create_publisher(ControlStep, topics.CONTROL_STEP, topics.STREAM_PUB_QOS, **quiet)
+        self.ref_pub = (node.create_publisher(JointState, topics.REFERENCE, topics.STREAM_PUB_QOS, **quiet)
+                        if reference_every else None)
+        self.step_every = int(step_every)  # a ControlStep every this many stepped periods
+        self.reference_every = int(reference_every)  # a /baxter_dac/reference every this many (0: none)
+        self.periods = 0  # stepped periods published so far
         self.sup_pub = node.create_publisher(String, topics.SUPERVISOR, topics.LATCHED_QOS, **quiet)
         self.diag_pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10, **quiet)
         self.suppress_gravity = suppress_gravity
@@ -65,16 +79,10 @@ class LoopOutputs:
         (self._cmd_v,) = _views(self._cmd, "command")
         self._ref = JointState(name=list(JOINT_NAMES), position=z7, velocity=z7, effort=z7)
         self._ref_v = _views(self._ref, "position", "velocity", "effort")
-        self._err = JointState(name=list(JOINT_NAMES), position=z7, velocity=z7, effort=z7)
-        self._err_v = _views(self._err, "position", "velocity", "effort")
-        self._sig = Float64MultiArray()
-        self._sig.layout.dim = [
-            MultiArrayDimension(label="signal:" + ",".join(SIGNALS), size=len(SIGNALS), stride=len(SIGNALS) * 7),
-            MultiArrayDimension(label="joint:" + ",".join(JOINT_NAMES), size=7, stride=7),
-        ]
-        self._sig.data = array.array("d", bytes(8 * 7 * len(SIGNALS)))
-        self._sig_v = _views(self._sig, "data")[0].reshape(len(SIGNALS), 7)
-        self._step = Float64()
+        self._cs = ControlStep(name=list(JOINT_NAMES), position_ref=z7, velocity_ref=z7, acceleration_ref=z7,
+                               position_error=z7, velocity_error=z7, command=z7)
+        self._cs_v = _views(self._cs, *STEP_FIELDS)
+        self._sig_v: tuple[np.ndarray, ...] | None = None  # views of f, k1, k2, z1, z2 once a law gave them
 
     def send(self, out: Output) -> None:
         """The period's command: TORQUE_MODE (with the suppress messages) or a POSITION_MODE hold."""
@@ -92,32 +100,49 @@ class LoopOutputs:
         self.last_mode = out.mode
         self.sent += 1
 
-    def publish_period(self, out: Output, trajectory_start: float, signals: dict, step_us: float) -> None:
-        """A stepped period's reference, error (effort: the command), adaptive signals and step time."""
+    def publish_period(self, out: Output, trajectory_start: float, signals: dict, step_us: float,
+                       supervisor: Mode) -> None:
+        """A stepped period's ControlStep (every ``step_every``-th) and reference JointState (``reference_every``).
+
+        The ControlStep holds the reference, the error, the command, the law's signals, step time and supervisor.
+        """
+        self.periods += 1
         stamp = s_to_stamp(out.stamp)  # the stamp of the state answered (latency pairing)
-        ref = self._ref
-        ref.header.stamp = stamp
-        rp, rv, ra = self._ref_v
-        rp[:], rv[:], ra[:] = out.q_r, out.qd_r, out.qdd_r
-        ref.header.frame_id = f"trajectory_start={trajectory_start:.9f}"  # t = stamp - start, for reports
-        self.ref_pub.publish(ref)
-        err = self._err
-        err.header.stamp = stamp
-        ep, ev, ef = self._err_v
-        for view, name in ((ep, "e"), (ev, "ed")):
+        if self.ref_pub is not None and self.periods % self.reference_every == 0:
+            ref = self._ref
+            ref.header.stamp = stamp
+            rp, rv, ra = self._ref_v
+            rp[:], rv[:], ra[:] = out.q_r, out.qd_r, out.qdd_r
+            self.ref_pub.publish(ref)
+        if self.periods % self.step_every:
+            return
+        cs = self._cs
+        cs.header.stamp = stamp
+        cs.trajectory_start = float(trajectory_start)
+        qr, qdr, qddr, e, ed, cmd = self._cs_v
+        qr[:], qdr[:], qddr[:], cmd[:] = out.q_r, out.qd_r, out.qdd_r, out.command
+        for view, name in ((e, "e"), (ed, "ed")):
             v = signals.get(name)
             if v is None:
                 view.fill(0.0)
             else:
                 view[:] = v
-        ef[:] = out.command
-        self.err_pub.publish(err)
-        if all(s in signals for s in SIGNALS):
-            for row, s in zip(self._sig_v, SIGNALS, strict=True):
-                row[:] = signals[s]
-            self.sig_pub.publish(self._sig)
-        self._step.data = float(step_us)
-        self.step_pub.publish(self._step)
+        cs.mode = JointCommand.TORQUE_MODE if out.mode == TORQUE else JointCommand.POSITION_MODE
+        if all(s in signals for s in SIGNAL_FIELDS):
+            if self._sig_v is None:
+                for s in SIGNAL_FIELDS:
+                    setattr(cs, s, array.array("d", bytes(8 * 7)))
+                self._sig_v = _views(cs, *SIGNAL_FIELDS)
+            for view, s in zip(self._sig_v, SIGNAL_FIELDS, strict=True):
+                view[:] = signals[s]
+        elif self._sig_v is not None:  # a law without them (a controller switched at run time)
+            for s in SIGNAL_FIELDS:
+                setattr(cs, s, array.array("d"))
+            self._sig_v = None
+        cs.step_time_us = float(step_us)
+        cs.supervisor = _SUPERVISOR_CODE[supervisor]
+        cs.period = self.periods
+        self.step_pub.publish(cs)
 
     def supervisor(self, text: str) -> None:
         """The supervisor's state on its latched topic, at each change."""

@@ -24,7 +24,7 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from baxter_dac import params as P
 from baxter_dac import runtime_params
 from baxter_dac.assembly import make_controller
-from baxter_dac.diagnostics import CommanderWatch, PeriodStats, RateGate
+from baxter_dac.diagnostics import CommanderWatch, PeriodStats, RateGate, periods_per_sample
 from baxter_dac.gain_policy import GainPolicy
 from baxter_dac.goal import Tolerances
 from baxter_dac.input_health import ClockMonitor, SimClock, StarvationMonitor
@@ -77,7 +77,8 @@ class ControllerNode(Node):
         guard_time_source(self, lambda judged: self._reject(topics.CLOCK, judged.verdict.value, judged.text))
         self.add_on_set_parameters_callback(on_set(_RUNTIME, self._apply_changes, fixed=_SPECS))
         self.out = io.LoopOutputs(self, bool(v["suppress_gravity_compensation"]),
-                               bool(v["robot.suppress_cuff_interaction"]))
+                                  bool(v["robot.suppress_cuff_interaction"]), int(v["diagnostics.decimation"]),
+                                  periods_per_sample(float(v["diagnostics.reference_rate_hz"]), 1.0 / self.dt))
         self.commanders = CommanderWatch(topics.JOINT_COMMAND)
         self.on_state_mode = v["trigger"] == "on_state"
         # Timer mode: each wake drains the queue (depth 100), the newest valid state wins. On-state (lockstep,
@@ -264,7 +265,7 @@ class ControllerNode(Node):
             return  # a disabled, stopped or e-stopped robot takes no command (lockstep's sim is paced by them)
         self.out.send(out)
         if out.stepped:
-            self.out.publish_period(out, self.loop.traj_start, self.ctrl.signal_views(), step_us)
+            self.out.publish_period(out, self.loop.traj_start, self.ctrl.signal_views(), step_us, out.supervisor)
 
     @property
     def commands_sent(self) -> int:

@@ -32,10 +32,12 @@ SIM_CUFF = "/sim/cuff"  # std_msgs/Bool: a hand on the cuff (zero-g unless suppr
 SIM_ERROR = "/sim/error"  # std_msgs/Bool: the robot reports an error
 # This package's own topics.
 TRAJECTORY = "/baxter_dac/trajectory"
-REFERENCE = "/baxter_dac/reference"
-TRACKING_ERROR = "/baxter_dac/tracking_error"
-ADAPTIVE_SIGNALS = "/baxter_dac/adaptive_signals"
-STEP_TIME = "/baxter_dac/step_time_us"
+CONTROL_STEP = "/baxter_dac/control_step"  # baxter_dac_msgs/ControlStep: one per (decimated) control period
+REFERENCE = "/baxter_dac/reference"  # sensor_msgs/JointState of the reference at diagnostics.reference_rate_hz
+# Recordings made before ControlStep (read by report, replay and the bench, no longer published):
+TRACKING_ERROR = "/baxter_dac/tracking_error"  # sensor_msgs/JointState: e, ė, τ_cmd
+ADAPTIVE_SIGNALS = "/baxter_dac/adaptive_signals"  # std_msgs/Float64MultiArray 5×7: f, k1, k2, z1, z2
+STEP_TIME = "/baxter_dac/step_time_us"  # std_msgs/Float64 [µs]
 SUPERVISOR = "/baxter_dac/supervisor"
 TRUE_JOINT_STATES = "/sim/true_joint_states"
 CLOCK = "/clock"
