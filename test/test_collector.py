@@ -8,6 +8,8 @@ import pytest
 pytest.importorskip("baxter_core_msgs.msg")
 pytest.importorskip("baxter_dac_msgs.msg")
 
+pytestmark = pytest.mark.ros  # real rclpy nodes (in this process)
+
 import rclpy  # noqa: E402
 from baxter_dac_msgs.msg import ControlStep  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402

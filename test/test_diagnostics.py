@@ -91,3 +91,13 @@ def test_the_commander_count_is_logged_at_its_changes_only() -> None:
     assert level == "warning" and "2 publishers on /c" in text
     assert w.update(2) is None
     assert w.update(1)[0] == "info"
+
+
+@pytest.mark.parametrize(("rate", "control", "every"), [(0.0, 100.0, 0), (-1.0, 100.0, 0), (50.0, 100.0, 2),
+                                                         (100.0, 100.0, 1), (150.0, 100.0, 1), (50.0, 1000.0, 20),
+                                                         (30.0, 100.0, 3), (100.0, 1000.0, 10)])
+def test_periods_per_sample_counts_control_periods_between_samples(rate, control, every) -> None:  # noqa: ANN001
+    """A stream at ``rate`` is every round(control/rate)-th period, at least every one; 0 Hz or less is none."""
+    from baxter_dac.diagnostics import periods_per_sample
+
+    assert periods_per_sample(rate, control) == every

@@ -15,7 +15,9 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Empty, UInt16  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg  # noqa: E402
 
+from baxter_dac.diagnostics import periods_per_sample  # noqa: E402
 from baxter_dac.pick_and_place import Q_START  # noqa: E402
+from baxter_dac.ros.controller_io import SUPPRESS_RATE_HZ  # noqa: E402
 from baxter_dac.ros.convert import trajectory_to_msg  # noqa: E402
 from baxter_dac.trajectory import JointTrajectory  # noqa: E402
 from baxter_model.joints import index_by_name  # noqa: E402
@@ -157,7 +159,7 @@ def test_torques_executed_as_velocities_are_detected_and_held(tmp_path, ros, rat
 
 
 def test_a_1_khz_controller_raises_the_state_rate_suppresses_the_cuff_and_sets_back_on_exit(tmp_path, ros) -> None:  # noqa: ANN001, E501
-    """1 kHz: joint_state_publish_rate 1000 sent; suppress_cuff_interaction with each torque; on exit 0.2 s, 100 Hz."""
+    """1 kHz: joint_state_publish_rate 1000 sent; suppress_cuff_interaction at 100 Hz, none missing; on exit 0.2 s, 100 Hz."""
     node, ex = ros
     rates: list[int] = []
     cuff: list[float] = []
@@ -169,20 +171,31 @@ def test_a_1_khz_controller_raises_the_state_rate_suppresses_the_cuff_and_sets_b
     ctrl = _controller(tmp_path, control_rate_hz=1000.0, **{"robot.command_timeout_s": 0.05,
                                                              "supervisor.min_step_rate_hz": 0.0})
     try:
+        _run_1khz_and_exit(node, ex, sim, ctrl, cuff)
+    finally:  # whatever failed: no node outlives the test
+        ctrl.stop()
+        sim.stop()
+    assert 1000 in rates and rates[-1] == 100 and enables[-1] is False
+
+
+def _run_1khz_and_exit(node, ex, sim, ctrl, cuff) -> None:  # noqa: ANN001
+    """Track a hold at 1 kHz until 40 cuff requests came, then stop the controller and see it set things back."""
+    try:
         probe = Probe(node)
         traj_pub = node.create_publisher(JointTrajectoryMsg, topics.TRAJECTORY, topics.LATCHED_QOS)
         assert spin_until(ex, lambda: probe.state is not None and probe.state.enabled, 30), (ctrl.log(), sim.log())
         assert spin_until(ex, lambda: "joint states at 1000 Hz" in sim.log(), 10), sim.log()
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 60.0], [Q_START, Q_START])))
-        assert spin_until(ex, lambda: len(cuff) > 200, 20), ctrl.log()
+        assert spin_until(ex, lambda: len(cuff) > 40, 20), ctrl.log()
         torques = sum(1 for _t, m in probe.commands if m == JointCommand.TORQUE_MODE)
-        assert len(cuff) >= 0.8 * torques, (len(cuff), torques)
+        every = periods_per_sample(SUPPRESS_RATE_HZ, 1000.0)  # torque commands per request
+        assert every == 10
+        # one with every 10th torque command: never fewer (the robot's window is 0.2 s), not one per command
+        assert 0.8 * torques / every <= len(cuff) <= torques / every + 2, (len(cuff), torques)
     finally:
-        assert ctrl.stop() == 0
-    try:
-        assert spin_until(ex, lambda: "joint states at 100 Hz" in sim.log(), 5), sim.log()
-        assert spin_until(ex, lambda: "command timeout set to 0.2 s" in sim.log(), 5), sim.log()
-        assert spin_until(ex, lambda: probe.state is not None and not probe.state.enabled, 5), ctrl.log()
-    finally:
-        sim.stop()
-    assert 1000 in rates and rates[-1] == 100 and enables[-1] is False
+        rc = ctrl.stop()
+    assert rc == 0, ctrl.log()
+    assert spin_until(ex, lambda: "joint states at 100 Hz" in sim.log(), 5), sim.log()
+    assert spin_until(ex, lambda: "command timeout set to 0.2 s" in sim.log(), 5), sim.log()
+    assert spin_until(ex, lambda: probe.state is not None and not probe.state.enabled, 5), ctrl.log()
+

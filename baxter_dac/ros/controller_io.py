@@ -33,6 +33,9 @@ from baxter_model.joints import JOINT_NAMES
 from baxter_model.ros import topics
 from baxter_model.ros.stamps import s_to_stamp
 
+#: [Hz] most suppress_gravity_compensation / suppress_cuff_interaction requests per second: the robot holds each
+#: for 0.2 s (it needs more than 5 Hz); at 1 kHz one per command had doubled the controller's messages
+SUPPRESS_RATE_HZ = 100.0
 _SUPERVISOR_CODE = {Mode.IDLE: ControlStep.IDLE, Mode.ACTIVE: ControlStep.ACTIVE, Mode.HOLD: ControlStep.HOLD,
                     Mode.RECOVERING: ControlStep.RECOVERING}
 _TOPIC_NAMES = {"states": topics.JOINT_STATES, "command": topics.JOINT_COMMAND, "robot_state": topics.ROBOT_STATE}
@@ -47,7 +50,7 @@ class LoopOutputs:
     """The command, the per-period diagnostics topics and the supervisor's state, on ``node``."""
 
     def __init__(self, node: Node, suppress_gravity: bool, suppress_cuff: bool, step_every: int = 1,
-                 reference_every: int = 0) -> None:
+                 reference_every: int = 0, suppress_every: int = 1) -> None:
         """Create the publishers and the prebuilt messages.
 
         Args:
@@ -56,6 +59,7 @@ class LoopOutputs:
             suppress_cuff: send suppress_cuff_interaction with each torque command.
             step_every: publish a ControlStep every this many stepped periods (``diagnostics.decimation``).
             reference_every: publish the reference as a JointState every this many (0: not at all).
+            suppress_every: send the suppress requests with every this-many-th torque command.
 
         """
         quiet = {"event_callbacks": topics.QUIET_PUB}
@@ -68,6 +72,8 @@ class LoopOutputs:
         self.step_every = int(step_every)  # a ControlStep every this many stepped periods
         self.reference_every = int(reference_every)  # a /baxter_dac/reference every this many (0: none)
         self.periods = 0  # stepped periods published so far
+        self.suppress_every = max(1, int(suppress_every))  # torque commands per suppress request
+        self._since_suppress = 0  # torque commands since the last suppress request
         self.sup_pub = node.create_publisher(String, topics.SUPERVISOR, topics.LATCHED_QOS, **quiet)
         self.diag_pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10, **quiet)
         self.suppress_gravity = suppress_gravity
@@ -90,10 +96,16 @@ class LoopOutputs:
         self._cmd_v[:] = out.command
         if out.mode == TORQUE:
             cmd.mode = JointCommand.TORQUE_MODE
-            if self.suppress_gravity:
-                self.suppress_pub.publish(Empty())
-            if self.cuff_pub is not None:
-                self.cuff_pub.publish(Empty())
+            # The suppress requests hold 0.2 s on the robot: at most SUPPRESS_RATE_HZ of them, and one with the
+            # first torque command after any other (so that command is never gravity compensated).
+            if self.last_mode != TORQUE or self._since_suppress + 1 >= self.suppress_every:
+                self._since_suppress = 0
+                if self.suppress_gravity:
+                    self.suppress_pub.publish(Empty())
+                if self.cuff_pub is not None:
+                    self.cuff_pub.publish(Empty())
+            else:
+                self._since_suppress += 1
         else:
             cmd.mode = JointCommand.POSITION_MODE
         self.cmd_pub.publish(cmd)

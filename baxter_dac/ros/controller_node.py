@@ -78,7 +78,8 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(on_set(_RUNTIME, self._apply_changes, fixed=_SPECS))
         self.out = io.LoopOutputs(self, bool(v["suppress_gravity_compensation"]),
                                   bool(v["robot.suppress_cuff_interaction"]), int(v["diagnostics.decimation"]),
-                                  periods_per_sample(float(v["diagnostics.reference_rate_hz"]), 1.0 / self.dt))
+                                  periods_per_sample(float(v["diagnostics.reference_rate_hz"]), 1.0 / self.dt),
+                                  periods_per_sample(io.SUPPRESS_RATE_HZ, 1.0 / self.dt))
         self.commanders = CommanderWatch(topics.JOINT_COMMAND)
         self.on_state_mode = v["trigger"] == "on_state"
         # Timer mode: each wake drains the queue (depth 100), the newest valid state wins. On-state (lockstep,
