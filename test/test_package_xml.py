@@ -23,7 +23,8 @@ KEYS = {
 ROS_PACKAGES = {"rclpy", "std_msgs", "sensor_msgs", "trajectory_msgs", "rosgraph_msgs", "builtin_interfaces",
                 "diagnostic_msgs", "rcl_interfaces", "baxter_core_msgs", "control_msgs", "ament_index_python",
                 "launch", "launch_ros", "action_msgs", "unique_identifier_msgs", "domain_coordinator",
-                "geometry_msgs", "tf2_msgs"}
+                "geometry_msgs", "tf2_msgs",
+                "baxter_dac_msgs"}  # this repository's own interface package (msgs/baxter_dac_msgs)
 
 
 def imported_top_level() -> set[str]:

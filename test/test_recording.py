@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import rclpy  # noqa: E402
 import yaml  # noqa: E402
+from baxter_dac_msgs.msg import ControlStep  # noqa: E402
 from builtin_interfaces.msg import Duration, Time  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap.records import Chunk, Message  # noqa: E402
@@ -136,6 +137,16 @@ def sample_messages() -> list[tuple[str, str, Any]]:
         arr.layout.data_offset = i
         out.append(("/baxter_dac/adaptive_gains", "std_msgs/msg/Float64MultiArray", arr))
         out.append(("/clock", "rosgraph_msgs/msg/Clock", Clock(clock=stamp(300 + i, 7))))
+        # every field filled: rclpy's serialize_message pads a message with empty sequences beyond its CDR size
+        # (an empty JointState too), which rosbags refuses; the wire carries the exact size
+        arrays = {f: [0.1 * k + i for k in range(7)] for f in ("position_ref", "velocity_ref", "acceleration_ref",
+                                                               "position_error", "velocity_error", "command",
+                                                               "f", "k1", "k2", "z1", "z2")}
+        step = ControlStep(name=JOINTS, trajectory_start=12.5, step_time_us=33.25, mode=3,
+                           supervisor=ControlStep.RECOVERING, period=i + 1, **arrays)
+        step.header.stamp = stamp(350 + i)
+        step.header.frame_id = "base"
+        out.append(("/baxter_dac/control_step", "baxter_dac_msgs/msg/ControlStep", step))
         log = Log(stamp=stamp(400 + i), level=Log.WARN, name="dac", msg=f"tick {i} ✓", file="dac.py")
         log.function, log.line = "step", 42 + i
         out.append(("/rosout", "rcl_interfaces/msg/Log", log))
@@ -237,6 +248,7 @@ EXPECTED_DEPS = {
     "std_msgs/msg/Float64MultiArray": ["std_msgs/MultiArrayLayout", "std_msgs/MultiArrayDimension"],
     "rosgraph_msgs/msg/Clock": ["builtin_interfaces/Time"],
     "rcl_interfaces/msg/Log": ["builtin_interfaces/Time"],
+    "baxter_dac_msgs/msg/ControlStep": ["std_msgs/Header", "builtin_interfaces/Time"],
 }
 
 
@@ -802,8 +814,8 @@ def test_sequence_gaps_count_missing_messages_of_a_single_writer() -> None:
 
 def test_recorder_node_sees_sequence_numbers_over_dds(tmp_path: Path) -> None:
     """The recorder gets each message's sequence number over real DDS: a complete stream reports nothing lost."""
+    from baxter_dac_msgs.msg import ControlStep
     from rclpy.executors import SingleThreadedExecutor
-    from std_msgs.msg import Float64
 
     from baxter_dac.recording.recorder_node import RecorderNode
     from baxter_model.ros import topics
@@ -811,25 +823,25 @@ def test_recorder_node_sees_sequence_numbers_over_dds(tmp_path: Path) -> None:
     context = rclpy.Context()
     rclpy.init(context=context)
     try:
-        rec = RecorderNode(context, {"output": str(tmp_path / "r.mcap"), "topics": [topics.STEP_TIME]})
+        rec = RecorderNode(context, {"output": str(tmp_path / "r.mcap"), "topics": [topics.CONTROL_STEP]})
         node = rclpy.create_node("recording_test_seq", context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(rec)
         executor.add_node(node)
-        pub = node.create_publisher(Float64, topics.STEP_TIME, topics.STREAM_PUB_QOS)
+        pub = node.create_publisher(ControlStep, topics.CONTROL_STEP, topics.STREAM_PUB_QOS)
         deadline = time.monotonic() + 15
-        while not rec.matched([topics.STEP_TIME]) and time.monotonic() < deadline:
+        while not rec.matched([topics.CONTROL_STEP]) and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
         for k in range(20):
-            pub.publish(Float64(data=float(k)))
-        while rec.received.get(topics.STEP_TIME, 0) < 20 and time.monotonic() < deadline:
+            pub.publish(ControlStep(period=k, k1=[float(k)] * 7))
+        while rec.received.get(topics.CONTROL_STEP, 0) < 20 and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
         summary = rec.close()
         executor.shutdown()
     finally:
         rclpy.shutdown(context=context)
-    assert rec.received.get(topics.STEP_TIME) == 20, summary
-    assert rec.gaps.last[topics.STEP_TIME] == 20 and rec.lost_by_topic() == {}
+    assert rec.received.get(topics.CONTROL_STEP) == 20, summary
+    assert rec.gaps.last[topics.CONTROL_STEP] == 20 and rec.lost_by_topic() == {}
     assert summary.endswith("lost 0")
 
 
