@@ -37,9 +37,12 @@ import rclpy  # noqa: E402
 from bench_episode import floor_s  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from baxter_dac.recording.mcap_io import topic_info  # noqa: E402
+from baxter_dac.metrics import compute_metrics, expected_samples  # noqa: E402
+from baxter_dac.recording.mcap_io import read_messages_decoded, topic_info  # noqa: E402
+from baxter_dac.report import load_run  # noqa: E402
 from baxter_dac.runner import Runner  # noqa: E402
 from baxter_dac.scenario import Scenario  # noqa: E402
+from baxter_dac.simulate import run_episode  # noqa: E402
 from baxter_model.joints import JOINT_NAMES  # noqa: E402
 from baxter_model.ros import topics  # noqa: E402
 from baxter_model.ros.stamps import s_to_stamp  # noqa: E402
@@ -134,11 +137,28 @@ def echo_floor(seconds: float, rate: float = 1000.0) -> tuple[float, int]:
     return used / max(answered, 1) * 1e6, answered
 
 
-def demo_costs(rate: float, seconds: float, out: Path) -> dict[str, tuple[float, int, float]]:
-    """Name -> (CPU s, messages, wall s) of each process of one recorded real-time demo."""
+def scenario(rate: float, seconds: float) -> Scenario:
+    """The paper scenario at ``rate``, its motion slowed to last ``seconds``."""
     base = Scenario.load(None, {"control_rate_hz": rate})
     length = base.duration(base.trajectory())
-    scen = Scenario.load(None, {"control_rate_hz": rate, "trajectory.time_scale": length / seconds})
+    return Scenario.load(None, {"control_rate_hz": rate, "trajectory.time_scale": length / seconds})
+
+
+def outcome(scen: Scenario, out: Path) -> dict[str, object]:
+    """What the recorded run did: samples unanswered, supervisor states, worst error; and the offline run's."""
+    log, params = load_run(out / "run.mcap")
+    limits = np.asarray(scen["controller.torque_limits"])
+    expected = expected_samples(float(params["run.duration_s"]), float(scen["control_rate_hz"]))
+    m = compute_metrics(log, limits, expected)
+    offline = compute_metrics(run_episode(scen), limits)
+    states = [d.message.data for d in read_messages_decoded(out / "run.mcap", [topics.SUPERVISOR])]
+    return {"missing": int(m["missing_samples"]), "expected": expected,
+            "worst_deg": float(max(m["max_abs_error_after_1_5s_deg"])),
+            "offline_deg": float(max(offline["max_abs_error_after_1_5s_deg"])), "supervisor": states}
+
+
+def demo_costs(scen: Scenario, out: Path) -> dict[str, tuple[float, int, float]]:
+    """Name -> (CPU s, messages, wall s) of each process of one recorded real-time demo."""
     runner = Runner(scen, "realtime", out)
     sampler = CpuSampler(runner)
     sampler.start()
@@ -152,7 +172,9 @@ def demo_costs(rate: float, seconds: float, out: Path) -> dict[str, tuple[float,
     counts = {t: i["count"] for t, i in topic_info(out / "run.mcap").items()}
     return {
         "sim": (sampler.total("sim"), counts.get(topics.CLOCK, 0), wall),
-        "controller": (sampler.total("controller"), counts.get(topics.CONTROL_STEP, 0), wall),
+        # stepped periods: a ControlStep each (before it, a /baxter_dac/reference each)
+        "controller": (sampler.total("controller"), counts.get("/baxter_dac/control_step",
+                                                                counts.get(topics.REFERENCE, 0)), wall),
         "runner (recorder, collector, state publishers)": (runner_cpu, sum(counts.values()), wall),
     }
 
@@ -164,12 +186,13 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=25.0, help="length of the motion [s] (default 25)")
     ap.add_argument("--echo-seconds", type=float, default=5.0, help="length of the echo floor's run [s]")
     args = ap.parse_args()
-    scen = Scenario.load(None, {"control_rate_hz": args.rate})
     n = 20000
-    mj_us = np.median([floor_s(scen, n) for _ in range(3)]) / n * 1e6
+    mj_us = np.median([floor_s(Scenario.load(None, {"control_rate_hz": args.rate}), n) for _ in range(3)]) / n * 1e6
     echo_us, answered = echo_floor(args.echo_seconds)
     with tempfile.TemporaryDirectory() as tmp:
-        costs = demo_costs(args.rate, args.seconds, Path(tmp))
+        scen = scenario(args.rate, args.seconds)
+        costs = demo_costs(scen, Path(tmp))
+        run = outcome(scen, Path(tmp))
     print(f"floors: mj_step {mj_us:.2f} µs; echo node {echo_us:.1f} µs CPU per answered state "
           f"({answered} states at 1 kHz)")
     print(f"real-time demo at {args.rate:g} Hz, {args.seconds:g} s motion, recorded")
@@ -179,6 +202,13 @@ def main() -> int:
         print(f"{name:<48}{cpu:7.1f}{100 * cpu / wall:8.0f}{msgs:10d}{per:9.1f}{per / mj_us:10.1f}"
               f"{per / echo_us:7.2f}")
     print("messages: sim = ticks (/clock), controller = stepped periods (ControlStep), runner = recorded messages")
+    holds = sum(1 for x in run["supervisor"] if x.startswith("HOLD"))
+    print(f"the run: {run['missing']} of {run['expected']} control samples unanswered "
+          f"({100 * run['missing'] / run['expected']:.1f} %), {holds} HOLD, supervisor "
+          f"{' → '.join(x.split(':')[0] for x in run['supervisor'])}; worst max|e| after 1.5 s "
+          f"{run['worst_deg']:.2f}° (offline {run['offline_deg']:.2f}°)")
+    for reason in sorted({x.split(":", 1)[1].split(";")[0].strip() for x in run["supervisor"] if x.startswith("HOLD")}):
+        print(f"  HOLD: {reason}")
     return 0
 
 
