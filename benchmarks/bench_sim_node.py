@@ -104,13 +104,13 @@ def main() -> None:
     _spin(ex, 0.5)
     for v in acc.values():
         v[0] = v[1] = 0
-    steps0, t_sim0, t0 = node.steps, node.sim.time, time.monotonic()
+    t_sim0, t0 = node.sim.time, time.monotonic()
     _spin(ex, a.seconds)
     wall = time.monotonic() - t0
     ticks = acc["_publish_state"][1] / wall
-    phys = (node.steps - steps0) / wall
     rtf = (node.sim.time - t_sim0) / wall
     want_phys = 1.0 / node.sim.backend.dt
+    phys = rtf * want_phys  # physics steps run per second (the sim's time advances one dt per step)
     print(f"rate {a.rate:g} Hz, {a.seconds:g} s, truth subscriber: {a.truth_subscriber}")
     print(f"floor (empty timer):      {floor:8.1f} ticks/s  ({floor / a.rate:.3f} of wanted)")
     print(f"sim node ticks:           {ticks:8.1f} ticks/s  ({ticks / a.rate:.3f} of wanted, "
