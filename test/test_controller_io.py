@@ -33,6 +33,14 @@ def _out(k: int, mode: str = TORQUE) -> Output:
                   qd_r=np.full(7, 0.5), qdd_r=np.full(7, -0.5))
 
 
+def _periods(out: LoopOutputs, n: int, start: float, signals: dict, step_us: float, supervisor: Mode) -> None:
+    """Periods 1..n as the node runs them: the command, then the period's diagnostics."""
+    for k in range(1, n + 1):
+        o = _out(k)
+        out.send(o)
+        out.publish_period(o, start, signals, step_us, supervisor)
+
+
 @pytest.fixture
 def rig():  # noqa: ANN201
     """A node with LoopOutputs (ControlStep every 3rd, reference every 5th, suppress every 10th) and a listener."""
@@ -72,10 +80,7 @@ def rig():  # noqa: ANN201
 def test_control_steps_references_and_suppress_requests_come_at_their_decimations(rig) -> None:  # noqa: ANN001
     """25 torque periods: ControlStep at 3, 6, …, 24 (8), reference at 5, …, 25 (5), suppress at 1, 11, 21 (3)."""
     out, got, drain = rig
-    for k in range(1, 26):
-        o = _out(k)
-        out.send(o)
-        out.publish_period(o, 10.0, SIGNALS, 42.0, Mode.ACTIVE)
+    _periods(out, 25, 10.0, SIGNALS, 42.0, Mode.ACTIVE)
     drain(25)
     assert len(got[topics.JOINT_COMMAND]) == 25
     assert [m.period for m in got[topics.CONTROL_STEP]] == [3, 6, 9, 12, 15, 18, 21, 24]
@@ -86,10 +91,7 @@ def test_control_steps_references_and_suppress_requests_come_at_their_decimation
 def test_a_control_step_carries_the_period_it_names(rig) -> None:  # noqa: ANN001
     """Stamp, trajectory start, reference, error, command and mode, the DAC's signals, step time and supervisor."""
     out, got, drain = rig
-    for k in range(1, 4):
-        o = _out(k)
-        out.send(o)
-        out.publish_period(o, 9.5, SIGNALS, 42.0, Mode.RECOVERING)
+    _periods(out, 3, 9.5, SIGNALS, 42.0, Mode.RECOVERING)
     drain(3)
     (m,) = got[topics.CONTROL_STEP]
     assert list(m.name) == list(JOINT_NAMES)
@@ -119,10 +121,7 @@ def test_the_first_torque_command_after_a_position_hold_carries_a_suppress_reque
 def test_a_law_without_signals_sends_them_empty(rig) -> None:  # noqa: ANN001
     """A PID's period: f, k1, k2, z1, z2 empty, the error still filled."""
     out, got, drain = rig
-    for k in range(1, 4):
-        o = _out(k)
-        out.send(o)
-        out.publish_period(o, 9.5, {"e": SIGNALS["e"], "ed": SIGNALS["ed"]}, 5.0, Mode.ACTIVE)
+    _periods(out, 3, 9.5, {"e": SIGNALS["e"], "ed": SIGNALS["ed"]}, 5.0, Mode.ACTIVE)
     drain(3)
     (m,) = got[topics.CONTROL_STEP]
     assert len(m.f) == len(m.k1) == len(m.z2) == 0
