@@ -40,6 +40,7 @@ class CollectorNode(Node):
         self.data = Collected()
         self.full = full
         self._latest = latest if not full else None
+        self._peeked: bytes | None = None  # the newest ControlStep bytes already read (latest mode)
         self._last_stamp = -np.inf
         self.newest: dict[str, float] = {}  # stream -> [s] newest stamp heard (the streams keyed by stamp)
         self._counted: tuple[float, int] = (np.nan, 0)  # caught_up: (stamp, references up to it)
@@ -81,8 +82,6 @@ class CollectorNode(Node):
         if data is not None and data is not self._peeked:
             self._peeked = data
             self._note_step(deserialize_message(data, ControlStep))
-
-    _peeked: bytes | None = None
 
     @property
     def clock(self) -> float | None:

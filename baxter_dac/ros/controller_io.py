@@ -147,10 +147,6 @@ class LoopOutputs:
                 self._sig_v = _views(cs, *SIGNAL_FIELDS)
             for view, s in zip(self._sig_v, SIGNAL_FIELDS, strict=True):
                 view[:] = signals[s]
-        elif self._sig_v is not None:  # a law without them (a controller switched at run time)
-            for s in SIGNAL_FIELDS:
-                setattr(cs, s, array.array("d"))
-            self._sig_v = None
         cs.step_time_us = float(step_us)
         cs.supervisor = _SUPERVISOR_CODE[supervisor]
         cs.period = self.periods
