@@ -41,8 +41,45 @@ TUNED_VARIANTS = {
 #: The tuned DAC with every adaptation rate and δ, ρ ×1.5 (``DacGains.scaled``): the margin check of the goals.
 MARGIN_KIND = "dac_tuned_x1.5"
 MARGIN_FACTOR = 1.5
+#: Gains a "×factor" rule scales, per base law: the DAC every rate and δ, ρ (``DacGains.scaled``: p2, p3 kept);
+#: PID and CTC Kp, Ki, Kd; TDE M̄ (τ = M̄·(q̈_r + K_D ė + K_P e) + N̂: every feedback torque ×factor).
+SCALED_GAINS = {
+    "dac": tuple(f"dac.{n}" for n in ("delta", "rho", "alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1",
+                                      "gamma2", "lambda2")),
+    "pid": ("pid.kp", "pid.ki", "pid.kd"),
+    "ctc_nominal": ("ctc.kp", "ctc.ki", "ctc.kd"),
+    "tde": ("tde.mbar_scale",),
+}
+#: The DAC's adaptation rates: set to 0 they leave f, the PID of eq. 23, alone (k1, k2, z1, z2 stay at 0).
+ADAPTATION_RATES = tuple(f"dac.{n}" for n in ("alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1", "gamma2",
+                                              "lambda2"))
+#: Detuning factors of the bench's table (d): every tuned controller with all its gains ×factor.
+DETUNE_FACTORS = (0.5, 0.75, 1.5)
+#: Derived variants: name -> (tuned variant, factor, or "noadapt" for the tuned DAC with its adaptation rates 0).
+DERIVED_VARIANTS: dict[str, tuple[str, float | str]] = {
+    **{f"{v}_x{f:g}": (v, f) for v in TUNED_VARIANTS for f in DETUNE_FACTORS},
+    "dac_tuned_noadapt": ("dac_tuned", "noadapt"),
+}
 #: Every name :func:`make_controller` and :func:`variant_scenario` accept.
-ALL_KINDS = (*CONTROLLER_TYPES, *TUNED_VARIANTS, MARGIN_KIND)
+ALL_KINDS = (*CONTROLLER_TYPES, *TUNED_VARIANTS, *DERIVED_VARIANTS)
+
+
+def scale_gains(base_kind: str, values: dict[str, object], factor: float) -> dict[str, object]:
+    """``values`` (parameter names → values) with the gains of :data:`SCALED_GAINS` of ``base_kind`` × ``factor``.
+
+    Raises:
+        ConfigError: if ``base_kind`` has no scaling rule.
+
+    """
+    if base_kind not in SCALED_GAINS:
+        raise ConfigError(f"scale_gains: expected one of {list(SCALED_GAINS)}, got {base_kind!r}")
+    names = SCALED_GAINS[base_kind]
+    out = dict(values)
+    for n in names:
+        if n in out:
+            v = out[n]
+            out[n] = [factor * float(a) for a in v] if isinstance(v, (list, tuple, np.ndarray)) else factor * float(v)
+    return out
 
 
 def start_posture(scenario: Scenario) -> np.ndarray:
@@ -139,10 +176,15 @@ def make_controller(kind: str, scenario: Scenario) -> Controller:
     """
     if kind in TUNED_VARIANTS:
         return make_controller(TUNED_VARIANTS[kind][0], variant_scenario(kind, scenario))
-    if kind == MARGIN_KIND:
-        tuned = variant_scenario("dac_tuned", scenario)
-        return DecentralizedAdaptiveController(tuned.dac_gains().scaled(MARGIN_FACTOR), _limits(tuned),
-                                               anti_windup=bool(tuned["controller.anti_windup"]))
+    if kind in DERIVED_VARIANTS:
+        tuned_kind, how = DERIVED_VARIANTS[kind]
+        tuned = variant_scenario(tuned_kind, scenario)
+        base = TUNED_VARIANTS[tuned_kind][0]
+        if how == "noadapt":
+            changed = {n: [0.0] * 7 for n in ADAPTATION_RATES}
+        else:
+            changed = scale_gains(base, {n: tuned[n] for n in SCALED_GAINS[base]}, float(how))
+        return make_controller(base, Scenario(P.resolve({**tuned.params, **changed}), scenario.path))
     if kind == "dac":
         return dac_from_scenario(scenario)
     if kind == "pid":

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_dac.assembly import ALL_KINDS, make_controller
+from baxter_dac.assembly import ALL_KINDS, DERIVED_VARIANTS, DETUNE_FACTORS, TUNED_VARIANTS, make_controller
 from baxter_dac.claims import NOMINAL, _fmt, claims, claims_table_md
 from baxter_dac.executors import map_tasks
 from baxter_dac.metrics import compute_metrics
@@ -50,6 +50,17 @@ from baxter_model.paths import config_dir, find_config
 def controller_types() -> tuple[str, ...]:
     """All controller kinds of :func:`baxter_dac.assembly.make_controller` (tuned variants included)."""
     return tuple(ALL_KINDS)
+
+
+def matrix_kinds() -> tuple[str, ...]:
+    """The kinds of the default matrix: every kind but the detuned variants (those run on train/held-out only)."""
+    return tuple(k for k in ALL_KINDS if not (k in DERIVED_VARIANTS and k not in ("dac_tuned_x1.5",
+                                                                                   "dac_tuned_noadapt")))
+
+
+def detuned_kinds() -> tuple[str, ...]:
+    """The detuned variants of table (d) (every tuned controller × :data:`DETUNE_FACTORS`), minus the matrix's."""
+    return tuple(k for k in DERIVED_VARIANTS if k not in matrix_kinds())
 
 
 #: Scenarios counted as held out besides ``heldout_*``: conditions the tuner never sees (payload change).
@@ -243,7 +254,7 @@ def run_matrix(
         ConfigError: unknown controller kind or scenario.
 
     """
-    kinds = list(controllers) if controllers else list(controller_types())
+    kinds = list(controllers) if controllers else list(matrix_kinds())
     unknown = [k for k in kinds if k not in controller_types()]
     if unknown:
         raise ConfigError(f"controllers: unknown {unknown}; expected some of {list(controller_types())}")
@@ -251,6 +262,8 @@ def run_matrix(
     if not files:
         raise ConfigError("scenarios: none given and no config/bench_*.yaml found")
     tasks = [(k, str(f)) for f in files for k in kinds]
+    if not controllers:  # the detuning table (d): the tuned controllers ×0.5, ×0.75, ×1.5 on train and held out
+        tasks += [(k, str(f)) for f in files if scenario_set(f) in ("train", "heldout") for k in detuned_kinds()]
     jobs = default_jobs() if jobs is None else int(jobs)
     if jobs < 1:
         raise ConfigError(f"jobs: expected >= 1, got {jobs}")
@@ -268,6 +281,8 @@ def run_matrix(
         sys.stderr.write("timing pass (one process, interleaved) ...\n")
     timing = time_controllers(kinds, NOMINAL, rounds=timing_rounds)
     for c in cells:
+        if c["controller"] not in timing:  # the detuned variants: the step of their tuned law
+            continue
         c["timing"] = timing[c["controller"]]
         c["timing_reference"] = {"controller": "dac", **timing["dac"]}
     return cells
@@ -297,8 +312,44 @@ def matrix_table(results: Sequence[dict]) -> str:
     return "\n".join(rows)
 
 
-#: Columns of table (c): the untuned DAC, the tuned DAC (and its ×1.5 margin check), the tuned baselines.
-TUNED_COLUMNS = ("dac", "dac_tuned", "dac_tuned_x1.5", "pid_tuned", "tde_tuned", "ctc_tuned", "pid")
+#: Columns of table (c): the untuned DAC, the tuned DAC (its ×1.5 margin check, its adaptation off), the tuned
+#: baselines.
+TUNED_COLUMNS = ("dac", "dac_tuned", "dac_tuned_x1.5", "dac_tuned_noadapt", "pid_tuned", "tde_tuned", "ctc_tuned",
+                 "pid")
+
+
+def _worst(cells: Sequence[dict]) -> str:
+    if not cells:
+        return "—"
+    vals = [c["summary"] for c in cells if c.get("summary")]
+    if len(vals) < len(cells):
+        return "error"
+    n_div = sum(1 for v in vals if v["diverged"])
+    if n_div:
+        return f"diverged ({n_div} of {len(vals)})"
+    return _fmt(max(v["max_abs_error_after_1_5s_deg"] for v in vals), 3)
+
+
+def detuning_table(results: Sequence[dict]) -> str:
+    """Markdown table (d): per tuned controller, the worst max|e| after 1.5 s [°] with all gains ×factor.
+
+    Rows: tuned controller × set (train, held out); columns: ×0.5, ×0.75, ×1 (as tuned), ×1.5. The ×factor rule is
+    :func:`baxter_dac.assembly.scale_gains` (DAC: every rate and δ, ρ; PID, CTC: Kp, Ki, Kd; TDE: M̄).
+    """
+    factors = sorted({*DETUNE_FACTORS, 1.0})
+    lines = ["| controller | set | " + " | ".join(f"×{f:g}" for f in factors) + " |",
+             "|---|---|" + "---|" * len(factors)]
+    any_row = False
+    for tuned in TUNED_VARIANTS:
+        for group in ("train", "heldout"):
+            row = []
+            for f in factors:
+                kind = tuned if f == 1.0 else f"{tuned}_x{f:g}"
+                row.append(_worst([c for c in results if c["controller"] == kind and c.get("set") == group]))
+            if any(r != "—" for r in row):
+                any_row = True
+                lines.append(f"| {tuned} | {group} | " + " | ".join(row) + " |")
+    return "\n".join(lines) if any_row else "(no detuned cells in this run)"
 
 
 def train_heldout_table(results: Sequence[dict]) -> str:
@@ -362,14 +413,19 @@ def write_reports(results: Sequence[dict], out_dir: str | Path) -> tuple[Path, P
         "",
         "## (a) Matrix",
         "",
-        matrix_table(results),
+        matrix_table([c for c in results if c["controller"] not in detuned_kinds()]),
         "",
         "## (c) Training set vs held-out set (max\\|e\\| after 1.5 s [°], worst joint)",
         "",
         "Tuned controllers: `baxter-dac tune` with the same training set and trial budget for each "
-        "(docs/tuning.md); `dac_tuned_x1.5` = the tuned DAC with every adaptation rate and δ, ρ ×1.5.",
+        "(docs/tuning.md); `dac_tuned_x1.5` = the tuned DAC with every adaptation rate and δ, ρ ×1.5; "
+        "`dac_tuned_noadapt` = the tuned DAC with its adaptation rates 0 (f alone: the PID of eq. 23).",
         "",
         train_heldout_table(results),
+        "",
+        "## (d) Detuning: every tuned controller with all its gains ×0.5, ×0.75, ×1.5 (worst max\\|e\\| [°])",
+        "",
+        detuning_table(results),
         "",
         "## (b) The paper's claims",
         "",

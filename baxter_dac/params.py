@@ -173,9 +173,12 @@ SCENARIO_PARAMS = [
     ParamSpec("trajectory.time_scale", "float", 1.0, "", "speed-up factor of the trajectory", 0.05, 20.0),
     ParamSpec("duration_s", "float", 0.0, "s", "episode length (0 = trajectory end)", 0.0, 3600.0),
     ParamSpec("command_delay_s", "float", 0.0, "s",
-              "offline: each command takes effect this long after its sample (whole physics steps, at most one "
-              "period), as the transport delay of a real-time loop (1–2 ms measured here); 0 = lockstep",
-              0.0, 1.0),
+              "offline: each command takes effect this long after its sample (whole physics steps; longer than a "
+              "period, the commands queue), as the transport delay of a real-time loop (1–2 ms measured here); "
+              "0 = lockstep", 0.0, 1.0),
+    ParamSpec("state_rate_hz", "float", 0.0, "Hz",
+              "offline: rate at which joint states reach the loop (a divisor of control_rate_hz; 0 = every "
+              "control period), e.g. 100 at 1 kHz, the real robot's default state rate", 0.0, 5000.0),
     ParamSpec("gains_file", "str", "dac_table2.yaml", "",
               "parameter file layered under this one (relative to the scenario file or config/)"),
 ]

@@ -97,11 +97,25 @@ class Scenario:
 
     @property
     def delay_substeps(self) -> int:
-        """Physics steps of ``command_delay_s`` (rounded), at most one control period."""
-        n = int(round(float(self.params["command_delay_s"]) / float(self.params["physics_dt_s"])))
-        if n > self.substeps:
-            raise ConfigError(f"command_delay_s: expected at most one control period ({self.control_dt:g} s), "
-                              f"got {self.params['command_delay_s']} s")
+        """Physics steps of ``command_delay_s`` (rounded); several control periods queue their commands."""
+        return int(round(float(self.params["command_delay_s"]) / float(self.params["physics_dt_s"])))
+
+    @property
+    def state_every(self) -> int:
+        """Control periods per joint state offered offline (``state_rate_hz``; 0 = every period).
+
+        Raises:
+            ConfigError: if ``state_rate_hz`` does not divide ``control_rate_hz`` or exceeds it.
+
+        """
+        rate = float(self.params["state_rate_hz"])
+        if rate <= 0:
+            return 1
+        ratio = float(self.params["control_rate_hz"]) / rate
+        n = int(round(ratio))
+        if n < 1 or abs(ratio - n) > 1e-9 * ratio:
+            raise ConfigError(f"state_rate_hz: expected a divisor of control_rate_hz "
+                              f"({float(self.params['control_rate_hz']):g} Hz), got {rate:g} Hz")
         return n
 
     # ----- objects -----

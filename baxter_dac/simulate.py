@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -32,7 +33,10 @@ def run_episode(
     clock: each control period k (t = k·T) the measured state (with noise) stamped t is offered,
     the loop supervises and runs the law, and its command is held (zero-order hold) for
     T/physics_dt physics steps (from ``command_delay_s`` after the sample: until then the previous
-    command acts, as in a real-time loop). The arm starts at rest on the reference's first point; time
+    command acts, as in a real-time loop; a delay longer than a period queues the commands). With
+    ``state_rate_hz`` below the control rate a state is offered only every n-th period, as a robot that
+    publishes its states slower than the loop runs (the loop does not step without a new state). The arm
+    starts at rest on the reference's first point; time
     counts from the trajectory's t = 0 (a first point at t > 0 is held until then).
     """
     traj = trajectory or scenario.trajectory()
@@ -40,7 +44,11 @@ def run_episode(
     sim = simulator or build_simulator(scenario)
     dt = scenario.control_dt
     n_sub = scenario.substeps
-    n_delay = scenario.delay_substeps  # physics steps the previous command still acts (command_delay_s)
+    n_delay = scenario.delay_substeps  # physics steps a command takes to reach the robot (command_delay_s)
+    state_every = scenario.state_every  # control periods per offered joint state (state_rate_hz)
+    pending: deque[tuple[int, str, np.ndarray]] = deque()  # (physics step it acts from, mode, command)
+    n_phys = 0  # physics steps done
+    held = None  # mode of the last command sent
     duration = scenario.duration(traj)
     n = int(round(duration / dt)) + 1
     q0 = traj.sample(traj.start_time)[0]
@@ -65,8 +73,9 @@ def run_episode(
     for k in range(n):
         t = float(ts[k])
         q_true, _ = sim.true_state()
-        q, qd = sim.measure()
-        loop.offer_state(q, qd, t, t)
+        if k % state_every == 0:
+            q, qd = sim.measure()
+            loop.offer_state(q, qd, t, t)
         c0 = perf_ns()
         out = loop.update(t)
         step_us[k] = (perf_ns() - c0) / 1e3
@@ -84,6 +93,9 @@ def run_episode(
         b_qr[k], b_qdr[k], b_qddr[k] = q_r, qd_r, qdd_r
         if out.mode == "torque":
             b_tau[k] = out.command
+        elif out.mode is None and k > 0 and held == "torque":
+            b_tau[k] = b_tau[k - 1]  # no new state, no step: the robot keeps acting the last torque
+        held = out.mode or held
         modes.append(out.supervisor.value)
         if on_step is not None:
             on_step(k, t)
@@ -91,14 +103,17 @@ def run_episode(
         if stop_on_divergence and not np.abs(q_r - q_true).max() <= diverge_rad:
             last = k + 1
             break
-        for _ in range(n_delay):  # the command is still on its way to the robot
+        if out.mode in ("torque", "position"):
+            pending.append((n_phys + n_delay, out.mode, np.array(out.command)))
+        for _ in range(n_sub):
+            while pending and pending[0][0] <= n_phys:  # commands that reached the robot by this physics step
+                _, mode, cmd = pending.popleft()
+                if mode == "torque":
+                    sim.command_torque(cmd)
+                else:
+                    sim.command_position(cmd)
             physics_step()
-        if out.mode == "torque":
-            sim.command_torque(out.command)
-        elif out.mode == "position":
-            sim.command_position(out.command)
-        for _ in range(n_sub - n_delay):
-            physics_step()
+            n_phys += 1
     cut = slice(0, last)
     return RunLog(
         t=ts[cut], q=buf["q"][cut], qd=buf["qd"][cut], q_r=buf["q_r"][cut], qd_r=buf["qd_r"][cut],

@@ -1,35 +1,42 @@
 """``baxter-dac tune``: the paper's Sec. 4 tuning procedure as an Optuna study.
 
-What Optuna gives (not re-written here): the TPE sampler (multivariate, with constraints), the
+What Optuna gives (not re-written here): the CMA-ES sampler (``cmaes``, the default) and TPE, the
 pruning protocol, the storages (an embedded journal file, or any RDB URL such as PostgreSQL, which
 let several processes on several machines share one study), the importance evaluator and the
 figures. What this module adds: the search spaces of the DAC and the baselines, the objective
-over a training set of scenarios, the stability-margin constraints, the worker processes, the
-progress bar and the outputs (``gains.yaml``, ``tune.json``, figures).
+over a training set of scenarios, the robustness constraints, the worker processes, the
+convergence stop, the progress bar and the outputs (``gains.yaml``, ``tune.json``, figures).
 
 Objective of a trial (lower is better, [deg]): over the training scenarios, the worst joint's
 max|e| after 1.5 s (the paper's metric) plus penalties: :data:`SAT_PENALTY_DEG` per unit share of
 clamped samples (worst joint) and :data:`ROUGH_PENALTY_DEG` per unit of RMS dτ/dt above
-:data:`ROUGH_REF_NM_S` (worst joint, relative). A diverging episode (flagged by the metrics, or
-above :data:`PRUNE_ERROR_DEG`) prunes the trial at once; :class:`IncumbentPruner` prunes a trial
-whose running worst (a lower bound of its final objective, which is a maximum over the scenarios)
-already exceeds the best feasible objective so far: such a trial cannot win, so the pruning
-loses nothing (unlike a median rule, which compares with survivors only and ratchets). The
-scenarios are ordered hardest first so that this happens early.
+:data:`ROUGH_REF_NM_S` (worst joint, relative). The scenarios are ordered hardest first.
 
-Constraints (feasible when both ≤ 0), evaluated for a trial whose objective is below
-:data:`MARGIN_GATE_DEG` (others are marked infeasible by their objective − 1°, without the cost):
+A trial ends in one of these states (``tune.json``/``trial_status``):
 
-* margin: the same gains ×1.5 (:func:`SearchSpace.scaled`) on every training scenario: worst
-  max|e| after 1.5 s − :data:`MARGIN_BOUND_DEG` (1°);
-* amplitude: the first training scenario with ``trajectory.amplitude`` ×1.3 must not diverge
-  (1 if it does, 0 if not).
+* ``diverged``: an episode diverged (or exceeded :data:`PRUNE_ERROR_DEG`): pruned at once, reported to the
+  sampler as :data:`DIVERGED_VALUE_DEG` plus 10° per scenario not run;
+* ``screened``: its running worst (a lower bound of its final objective, a maximum over the scenarios)
+  already exceeds the best feasible objective, so it cannot win; pruned, the bound reported. Not infeasible:
+  its robustness was never run;
+* ``not_checked``: complete, but not below the gate (the best feasible objective so far, or
+  :data:`MARGIN_GATE_DEG` while there is none), so its robustness runs were skipped;
+* ``feasible`` / ``infeasible``: complete, below the gate, and every robustness constraint (below) met or not.
+  An infeasible trial is reported to the sampler behind the incumbent: max(objective, best feasible) +
+  :data:`INFEASIBLE_PENALTY_DEG` + a tenth of the violation (capped), so the sampler steers away.
+
+Robustness constraints (:func:`robustness_checks`; met when ≤ 0), each judged on every training scenario,
+stopping at the first violation: the gains ×1.5 and ×0.67 (the controller's ``×factor`` rule,
+:func:`baxter_dac.assembly.scale_gains`), a 3 ms command delay, measurement noise twice the training set's
+largest, and at ≥ 500 Hz states arriving at 100 Hz (the robot's default); each must stay within
+:data:`ROBUST_BOUND_DEG`; and the first training scenario with ``trajectory.amplitude`` ×1.3 must not diverge.
 
 Search spaces (log-scaled; per joint group ``shoulder`` = S0, S1, ``elbow`` = E0, E1, ``wrist`` =
 W0, W1, W2): joints of a group have effective inertias within ×1.5 of each other (0.90/0.93,
 0.12/0.17, 0.045–0.069 kg·m² at the start posture) and the same torque limit, so tying them cuts
-the dimension ~3× at little loss; p2, p3 and the β/α, λ/γ ratios (Table 2 uses 0.1 for all) are
-tied across all joints. See :data:`SPACES`.
+the dimension ~3× at little loss. The DAC's default space (:class:`DacSpace`) writes its f, eq. 23, as
+a PID per group exactly as :class:`PidSpace` does (ωn, ζ scaled by the effective inertia), so it contains
+every PID that eq. 23 can express, and its adaptation rates reach down to ~0. See :data:`SPACES`.
 """
 
 from __future__ import annotations
@@ -50,7 +57,7 @@ import numpy as np
 import yaml
 
 from baxter_dac import params as P
-from baxter_dac.assembly import effective_inertia, make_controller
+from baxter_dac.assembly import effective_inertia, make_controller, scale_gains
 from baxter_dac.controllers.dac import TABLE2
 from baxter_dac.metrics import compute_metrics
 from baxter_dac.scenario import Scenario
@@ -66,13 +73,26 @@ GROUPS = {"shoulder": (0, 1), "elbow": (2, 3), "wrist": (4, 5, 6)}
 SAT_PENALTY_DEG = 10.0
 ROUGH_PENALTY_DEG = 0.1
 ROUGH_REF_NM_S = {100: 200.0, 1000: 2000.0}
-#: Margin rule: gains ×MARGIN_FACTOR stay within MARGIN_BOUND_DEG; amplitude ×AMPLITUDE_FACTOR does not diverge.
+#: Margin rule: gains ×MARGIN_FACTOR (and ×LOW_FACTOR) stay within ROBUST_BOUND_DEG; amplitude ×AMPLITUDE_FACTOR
+#: does not diverge.
 MARGIN_FACTOR = 1.5
+LOW_FACTOR = 0.67
 MARGIN_BOUND_DEG = 1.0
+ROBUST_BOUND_DEG = MARGIN_BOUND_DEG
 AMPLITUDE_FACTOR = 1.3
+#: Robustness runs: a command delay [s], the noise factor (on the training set's largest noise), the state rate
+#: [Hz] at control rates >= STATE_RATE_FROM_HZ (the real robot publishes its joint states at 100 Hz by default).
+ROBUST_DELAY_S = 0.003
+ROBUST_NOISE_FACTOR = 2.0
+ROBUST_STATE_RATE_HZ = 100.0
+STATE_RATE_FROM_HZ = 500.0
 #: An episode above this error [deg] counts as diverging for the tuner (pruned at once).
 PRUNE_ERROR_DEG = 10.0
-#: The margin runs are skipped (trial infeasible) when the objective is above this [deg].
+#: Reported to the sampler for a diverged trial [deg] (plus 10° per training scenario not run).
+DIVERGED_VALUE_DEG = 100.0
+#: Added to an infeasible trial's report, behind the incumbent [deg] (plus a tenth of the violation, ≤ 10°).
+INFEASIBLE_PENALTY_DEG = 0.5
+#: While no trial is feasible, the robustness runs are made for a trial whose objective is below this [deg].
 MARGIN_GATE_DEG = 1.0
 #: Default training scenarios (config/), by rate: 100 Hz and 1 kHz (episodes shortened to 4 s).
 TRAIN_100HZ = ("tune_train_wide_2kg.yaml", "tune_train_sweep_1kg_noise.yaml", "tune_train_compact_friction_2x.yaml",
@@ -109,6 +129,7 @@ class SearchSpace:
     """A controller's search space: its dimensions, how a point maps to parameters, and its ×1.5 rule."""
 
     controller = "dac"
+    name = "default"
     dims: tuple[Dim, ...] = ()
 
     def __init__(self, inertia: np.ndarray) -> None:
@@ -131,15 +152,138 @@ class SearchSpace:
         """A point for the first trial (the shipped defaults, approximated in this space)."""
         raise NotImplementedError
 
+    def from_values(self, values: dict[str, object]) -> dict[str, float]:
+        """The point of this space nearest to gains ``values`` (ROS names), for a warm start; clipped to the bounds.
+
+        Raises:
+            ConfigError: if ``values`` lack the gains this space needs.
+
+        """
+        raise ConfigError(f"--warm-start: the {self.controller} space cannot start from a gains file")
+
+    def clip(self, x: dict[str, float]) -> dict[str, float]:
+        """``x`` with every dimension clipped into its bounds."""
+        return {d.name: float(min(max(float(x[d.name]), d.low), d.high)) for d in self.dims}
+
+    def group_mean(self, values: object) -> dict[str, float]:
+        """Per group, the geometric mean of the per-joint (7,) ``values`` (> 0)."""
+        arr = np.asarray(values, dtype=float)
+        if arr.shape != (N_JOINTS,) or not np.all(arr > 0):
+            raise ConfigError(f"--warm-start: expected 7 positive values, got {arr.tolist()}")
+        return {g: float(np.exp(np.mean(np.log(arr[list(idx)])))) for g, idx in GROUPS.items()}
+
     def describe(self) -> dict[str, list]:
         """The search space for tune.json: name -> [low, high, "log"|"linear"]."""
         return {d.name: [d.low, d.high, "log" if d.log else "linear"] for d in self.dims}
 
 
 class DacSpace(SearchSpace):
-    """DAC (eq. 5, 22): p2, p3 tied; δ, ρ, α1, α2, γ1, γ2 per group; β1/α1, β2/α2, λ1/γ1, λ2/γ2 tied."""
+    """DAC (eq. 5, 22) with its f written as the PID of eq. 23, per joint group (the default, ``--space pid23``).
+
+    Per group: ωn [rad/s], ζ as :class:`PidSpace` (KP = ωn²·J, KD = 2ζωn·J, J the effective inertia), ``root``
+    u > 0, and p2, the scale of r = p2·e + p3·ė. Eq. 23 (KP = δ·p3 + ρ·p2, KI = δ·p2, KD = ρ·p3) gives, with
+    c = p3/p2, KP = c·KI + KD/c; this space takes c = (2ζ/ωn)·(1 + u), so T_i = KP/KI = c·(1 + u)/u ≥ 8ζ/ωn
+    (the equality at u = 1): every PID with ωn·T_i ≥ 8ζ is reached by two roots, u < 1 and u > 1, and no
+    positive δ, ρ, p2, p3 can express one with ωn·T_i < 8ζ (KP ≥ 2·√(KI·KD) by the AM-GM inequality). Then
+    δ = KI/p2, ρ = KD/p3. Per group α1, α2, γ1, γ2 with log floors at ~0 (f alone, the PID, is inside the
+    space); the ratios β1/α1, β2/α2, λ1/γ1, λ2/γ2 tied. 28 dimensions.
+    """
 
     controller = "dac"
+    name = "pid23"
+    dims = (
+        *_grouped("omega_n", 2.0, 200.0), *_grouped("zeta", 0.1, 5.0), *_grouped("root", 1e-4, 1e4),
+        *_grouped("p2", 0.01, 100.0),
+        *_grouped("alpha1", 1e-3, 1e8), *_grouped("alpha2", 1e-6, 1e5),
+        *_grouped("gamma1", 1e-6, 1e5), *_grouped("gamma2", 1e-6, 1e5),
+        Dim("ratio_beta1", 1e-4, 10.0), Dim("ratio_beta2", 1e-4, 10.0),
+        Dim("ratio_lambda1", 1e-4, 10.0), Dim("ratio_lambda2", 1e-4, 10.0),
+    )
+    _RATE = {"alpha1": "beta1", "alpha2": "beta2", "gamma1": "lambda1", "gamma2": "lambda2"}
+
+    def params(self, x: dict[str, float]) -> dict[str, object]:
+        """``dac.*`` of ``x`` (initial values 0, Sec. 4 step 1)."""
+        def per_joint(n: str) -> np.ndarray:
+            return np.array(_expand({g: x[f"{n}_{g}"] for g in GROUPS}))
+
+        w, z, u, p2 = per_joint("omega_n"), per_joint("zeta"), per_joint("root"), per_joint("p2")
+        kp, kd = w**2 * self.inertia, 2 * z * w * self.inertia
+        c = 2 * z / w * (1 + u)  # p3/p2
+        ki = kp / (c * (1 + u) / u)
+        p3 = c * p2
+        out: dict[str, object] = {"dac.p2": p2.tolist(), "dac.p3": p3.tolist(), "dac.delta": (ki / p2).tolist(),
+                                  "dac.rho": (kd / p3).tolist()}
+        for n in ("alpha1", "alpha2", "gamma1", "gamma2"):
+            out[f"dac.{n}"] = per_joint(n).tolist()
+        for rate, weight in self._RATE.items():
+            out[f"dac.{weight}"] = [v * x[f"ratio_{weight}"] for v in out[f"dac.{rate}"]]
+        for n in ("f0", "k1_0", "k2_0", "z1_0", "z2_0"):
+            out[f"dac.{n}"] = [0.0] * 7
+        return out
+
+    def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
+        """Every adaptation rate and δ, ρ times ``factor`` (p2, p3 kept), as ``DacGains.scaled``: f's PID ×factor."""
+        return scale_gains("dac", values, factor)
+
+    def start_point(self) -> dict[str, float]:
+        """Table 2 mapped into this space (the shipped default gains)."""
+        return self.from_values({f"dac.{n}": getattr(TABLE2, n).tolist() for n in (
+            "p2", "p3", "delta", "rho", "alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1", "gamma2",
+            "lambda2")})
+
+    def _pid_point(self, kp: np.ndarray, ki: np.ndarray, kd: np.ndarray) -> dict[str, float]:
+        w = self.group_mean(np.sqrt(np.asarray(kp) / self.inertia))
+        zeta = self.group_mean(np.asarray(kd) / (2 * np.sqrt(np.asarray(kp) * self.inertia)))
+        ti = self.group_mean(np.asarray(kp) / np.asarray(ki))
+        x: dict[str, float] = {}
+        for g in GROUPS:
+            a = max(ti[g] * w[g] / (2 * zeta[g]), 4.0)  # (1+u)²/u; below 4 no eq. 23 PID exists: the nearest, u = 1
+            disc = math.sqrt(max(a * a - 4 * a, 0.0))
+            roots = [((a - 2) + disc) / 2, ((a - 2) - disc) / 2]
+            # of the two roots the one whose p3/p2 is nearer Table 2's 0.3 (both give the same f)
+            x[f"root_{g}"] = min((r for r in roots if r > 0), key=lambda r: abs(math.log(2 * zeta[g] / w[g]
+                                                                                         * (1 + r) / 0.3)))
+            x[f"omega_n_{g}"], x[f"zeta_{g}"] = w[g], zeta[g]
+        return x
+
+    def from_values(self, values: dict[str, object]) -> dict[str, float]:
+        """From ``dac.*`` (f mapped back through eq. 23, the rates kept) or ``pid.*`` (rates at their floors).
+
+        Raises:
+            ConfigError: if ``values`` hold neither a DAC's nor a PID's gains.
+
+        """
+        if all(f"dac.{n}" in values for n in ("p2", "p3", "delta", "rho")):
+            p2, p3 = (np.asarray(values[f"dac.{n}"], dtype=float) for n in ("p2", "p3"))
+            delta, rho = (np.asarray(values[f"dac.{n}"], dtype=float) for n in ("delta", "rho"))
+            x = self._pid_point(delta * p3 + rho * p2, delta * p2, rho * p3)
+            x.update({f"p2_{g}": v for g, v in self.group_mean(p2).items()})
+            for rate, weight in self._RATE.items():
+                r = np.maximum(np.asarray(values.get(f"dac.{rate}", [0.0] * 7), dtype=float), 1e-300)
+                wgt = np.asarray(values.get(f"dac.{weight}", [0.0] * 7), dtype=float)
+                x.update({f"{rate}_{g}": v for g, v in self.group_mean(r).items()})
+                x[f"ratio_{weight}"] = float(np.exp(np.mean(np.log(np.maximum(wgt / r, 1e-300)))))
+            return self.clip(x)
+        if all(f"pid.{n}" in values for n in ("kp", "ki", "kd")):
+            x = self._pid_point(*(np.asarray(values[f"pid.{n}"], dtype=float) for n in ("kp", "ki", "kd")))
+            x.update({f"p2_{g}": 1.0 for g in GROUPS})
+            x.update({d.name: d.low for d in self.dims if d.name.split("_")[0] in ("alpha1", "alpha2", "gamma1",
+                                                                                    "gamma2")})
+            x.update({f"ratio_{w}": 0.1 for w in self._RATE.values()})
+            return self.clip(x)
+        raise ConfigError("--warm-start: expected a DAC (dac.p2, dac.p3, dac.delta, dac.rho) or a PID "
+                          "(pid.kp, pid.ki, pid.kd) gains file")
+
+
+class DacTiedSpace(SearchSpace):
+    """The former DAC space (``--space tied``): p2, p3 tied; δ, ρ, α1, α2, γ1, γ2 per group; rate ratios tied.
+
+    With p2, p3 shared by all joints, KP = c·KI + KD/c has one c = p3/p2 for every joint (eq. 23): this space
+    does not contain the PIDs a tuned PID finds (per group c); kept to reproduce the former studies.
+    """
+
+    controller = "dac"
+    name = "tied"
     dims = (
         Dim("p2", 0.2, 20.0), Dim("p3", 0.02, 2.0),
         *_grouped("delta", 0.5, 1000.0), *_grouped("rho", 0.5, 1000.0),
@@ -163,8 +307,7 @@ class DacSpace(SearchSpace):
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """Every adaptation rate and δ, ρ times ``factor`` (p2, p3 kept), as ``DacGains.scaled``."""
-        keep = ("dac.p2", "dac.p3", "dac.f0", "dac.k1_0", "dac.k2_0", "dac.z1_0", "dac.z2_0")
-        return {k: (v if k in keep else [factor * a for a in v]) for k, v in values.items()}
+        return scale_gains("dac", values, factor)
 
     def start_point(self) -> dict[str, float]:
         """Table 2, per group (geometric mean of the group's values)."""
@@ -193,7 +336,22 @@ class PidSpace(SearchSpace):
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """Kp, Ki, Kd times ``factor``."""
-        return {k: [factor * a for a in v] for k, v in values.items()}
+        return scale_gains("pid", values, factor)
+
+    def from_values(self, values: dict[str, object]) -> dict[str, float]:
+        """From ``pid.kp/ki/kd`` (per group geometric means of ωn, ζ, T_i), clipped to the bounds.
+
+        Raises:
+            ConfigError: if ``values`` lack the PID gains.
+
+        """
+        if not all(f"pid.{n}" in values for n in ("kp", "ki", "kd")):
+            raise ConfigError("--warm-start: expected a PID gains file (pid.kp, pid.ki, pid.kd)")
+        kp, ki, kd = (np.asarray(values[f"pid.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
+        x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp / self.inertia)).items()}
+        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp * self.inertia))).items()})
+        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
+        return self.clip(x)
 
     def start_point(self) -> dict[str, float]:
         """ωn = 20 rad/s, ζ = 0.7, T_i = 0.3 s in every group."""
@@ -216,7 +374,7 @@ class CtcSpace(SearchSpace):
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """Kp, Kd, Ki times ``factor``."""
-        return {k: [factor * a for a in v] for k, v in values.items()}
+        return scale_gains("ctc_nominal", values, factor)
 
     def start_point(self) -> dict[str, float]:
         """The module defaults (ωn = 20 rad/s, ζ = 1) with T_i = 1 s."""
@@ -238,7 +396,7 @@ class TdeSpace(SearchSpace):
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """M̄ times ``factor`` (τ = M̄·(q̈_r + K_D ė + K_P e) + N̂: every feedback torque ×factor)."""
-        return {**values, "tde.mbar_scale": factor * float(values["tde.mbar_scale"])}
+        return scale_gains("tde", values, factor)
 
     def start_point(self) -> dict[str, float]:
         """The module defaults: c = 0.17, ωn = 7 rad/s, ζ = 1."""
@@ -246,17 +404,41 @@ class TdeSpace(SearchSpace):
 
 
 SPACES: dict[str, type[SearchSpace]] = {"dac": DacSpace, "pid": PidSpace, "ctc": CtcSpace, "tde": TdeSpace}
+#: Other spaces by controller, ``--space NAME``: the DAC's former space with p2, p3 tied over all joints.
+ALT_SPACES: dict[str, dict[str, type[SearchSpace]]] = {"dac": {"pid23": DacSpace, "tied": DacTiedSpace}}
+
+
+def space_class(controller: str, name: str | None = None) -> type[SearchSpace]:
+    """The search space of ``controller`` (``name``: one of its :data:`ALT_SPACES`; None: the default).
+
+    Raises:
+        ConfigError: unknown controller or space.
+
+    """
+    if controller not in SPACES:
+        raise ConfigError(f"--controller: expected one of {list(SPACES)}, got {controller!r}")
+    if name is None:
+        return SPACES[controller]
+    choices = ALT_SPACES.get(controller, {getattr(SPACES[controller], "name", "default"): SPACES[controller]})
+    if name not in choices:
+        raise ConfigError(f"--space: expected one of {list(choices)} for {controller}, got {name!r}")
+    return choices[name]
 
 
 # ----------------------------------------------------------------------------- evaluation
 @dataclasses.dataclass
 class TuneConfig:
-    """Everything a worker needs (picklable): controller, scenario files, overrides, seed."""
+    """Everything a worker needs (picklable): controller, scenario files, overrides, seed, space, sampler."""
 
     controller: str
     scenarios: list[str]
     overrides: dict[str, object]
     seed: int = 0
+    space: str | None = None  # None: the controller's default space (see ALT_SPACES)
+    sampler: str = "cmaes"  # "cmaes" or "tpe"
+    warm_start: str | None = None  # a gains file the first trial (and CMA-ES's mean) starts from
+    patience: int = 0  # stop after this many finished trials without a better feasible one (0: never)
+    tolerance: float = 0.01  # "better": below the best × (1 - tolerance)
 
 
 class Evaluator:
@@ -264,22 +446,26 @@ class Evaluator:
 
     def __init__(self, cfg: TuneConfig) -> None:
         """Load the training scenarios and the search space."""
-        if cfg.controller not in SPACES:
-            raise ConfigError(f"--controller: expected one of {list(SPACES)}, got {cfg.controller!r}")
         self.cfg = cfg
         self.scenarios = [Scenario.load(s, cfg.overrides) for s in cfg.scenarios]
-        self.space = SPACES[cfg.controller](effective_inertia(self.scenarios[0]))
-        rate = int(round(float(self.scenarios[0]["control_rate_hz"])))
+        self.space = space_class(cfg.controller, cfg.space)(effective_inertia(self.scenarios[0]))
+        self.rate_hz = float(self.scenarios[0]["control_rate_hz"])
+        rate = int(round(self.rate_hz))
         self.rough_ref = ROUGH_REF_NM_S.get(rate, ROUGH_REF_NM_S[100] * rate / 100.0)
-        self._sims: dict[int, object] = {}
+        self.checks = robustness_checks(self.scenarios)
+        self._sims: dict[tuple, object] = {}
 
     def episode(self, i: int, values: dict[str, object], extra: dict[str, object] | None = None) -> dict:
         """Run training scenario ``i`` with gains ``values`` (+ ``extra``); worst-joint metrics."""
         base = self.scenarios[i]
-        scen = Scenario(P.resolve({**base.params, **values, **(extra or {})}), base.path)
+        extra = extra or {}
+        scen = Scenario(P.resolve({**base.params, **values, **extra}), base.path)
         sim = None
         if float(scen["payload.change_time_s"]) < 0:
-            sim = self._sims.get(i) or self._sims.setdefault(i, build_simulator(base))
+            # one simulator per scenario and per simulator setting the extra changes (noise), kept between trials
+            sim_keys = tuple(sorted((k, float(v)) for k, v in extra.items() if k.startswith("noise.")))
+            key = (i, sim_keys)
+            sim = self._sims.get(key) or self._sims.setdefault(key, build_simulator(scen if sim_keys else base))
         ctrl = make_controller(KIND[self.cfg.controller], scen)
         lim = np.asarray(scen["controller.torque_limits"])
         m = compute_metrics(run_episode(scen, controller=ctrl, simulator=sim), lim)
@@ -293,25 +479,92 @@ class Evaluator:
                 + ROUGH_PENALTY_DEG * max(0.0, ep["rough"] / self.rough_ref - 1.0))
 
 
+@dataclasses.dataclass(frozen=True)
+class Check:
+    """One robustness run: its name, the gains factor (1: the gains as they are) and the scenario overrides."""
+
+    name: str
+    factor: float = 1.0
+    extra: tuple[tuple[str, float], ...] = ()
+    amplitude_only: bool = False  # the first training scenario only, judged on divergence alone
+
+
+def robustness_checks(scenarios: Sequence[Scenario]) -> tuple[Check, ...]:
+    """The robustness runs of a training set (module docstring), cheapest to fail first.
+
+    Noise ×2 is twice the training set's largest noise on q and q̇, on every scenario (a scenario without
+    noise would otherwise stay without). The state-rate check exists at control rates >= 500 Hz.
+    """
+    q_std = max(float(s["noise.q_std_rad"]) for s in scenarios)
+    qd_std = max(float(s["noise.qd_std_rad_s"]) for s in scenarios)
+    checks = [Check("delay_3ms", extra=(("command_delay_s", ROBUST_DELAY_S),)),
+              Check("noise_x2", extra=(("noise.q_std_rad", ROBUST_NOISE_FACTOR * q_std),
+                                       ("noise.qd_std_rad_s", ROBUST_NOISE_FACTOR * qd_std)))]
+    rate = float(scenarios[0]["control_rate_hz"])
+    if rate >= STATE_RATE_FROM_HZ:
+        checks.append(Check("states_100hz", extra=(("state_rate_hz", ROBUST_STATE_RATE_HZ),)))
+    checks += [Check("gains_x1.5", factor=MARGIN_FACTOR), Check("gains_x0.67", factor=LOW_FACTOR),
+               Check("amplitude_x1.3", extra=(("trajectory.amplitude", AMPLITUDE_FACTOR),), amplitude_only=True)]
+    return tuple(checks)
+
+
+def run_checks(ev: Evaluator, values: dict[str, object]) -> tuple[dict[str, float | None], dict[str, list]]:
+    """Run the robustness checks of ``ev`` on gains ``values``, stopping at the first violation.
+
+    Returns:
+        (constraint value per check: worst max|e| − :data:`ROBUST_BOUND_DEG` (1e3 if diverged; the amplitude
+        check 1 or 0), None for the checks not run after a violation; the episodes per check).
+
+    """
+    values_c: dict[str, float | None] = {c.name: None for c in ev.checks}
+    episodes: dict[str, list] = {}
+    for c in ev.checks:
+        gains = ev.space.scaled(values, c.factor) if c.factor != 1.0 else values
+        extra = dict(c.extra)
+        if c.amplitude_only:
+            ep = ev.episode(0, gains, extra)
+            episodes[c.name] = [ep]
+            values_c[c.name] = 1.0 if ep["diverged"] else 0.0
+        else:
+            worst, eps = -math.inf, []
+            for i in range(len(ev.scenarios)):
+                ep = ev.episode(i, gains, extra)
+                eps.append(ep)
+                worst = max(worst, 1e3 if ep["diverged"] else min(ep["err_deg"], 1e3))
+                if worst > ROBUST_BOUND_DEG:
+                    break  # violated: the rest cannot undo it
+            episodes[c.name] = eps
+            values_c[c.name] = worst - ROBUST_BOUND_DEG
+        if values_c[c.name] > 0:
+            break
+    return values_c, episodes
+
+
+def trial_status(trial: object) -> str:
+    """``feasible``, ``infeasible``, ``not_checked``, ``screened`` or ``diverged`` (module docstring).
+
+    Trials of studies made before the statuses existed: feasible when all their recorded constraints are ≤ 0.
+    """
+    st = trial.user_attrs.get("status")
+    if st is not None:
+        return str(st)
+    if trial.user_attrs.get("pruned_by") == "divergence":
+        return "diverged"
+    if trial.user_attrs.get("pruned_by") == "incumbent":
+        return "screened"
+    c = trial.user_attrs.get("constraints")
+    return "feasible" if c is not None and all(v <= 0 for v in c) else "infeasible"
+
+
 def _is_feasible(trial: object) -> bool:
-    return all(c <= 0 for c in _constraints(trial))
+    return trial_status(trial) == "feasible"
 
 
-def _make_incumbent_pruner():  # noqa: ANN202 - optuna.pruners.BasePruner
+def _incumbent(study: object) -> float | None:
     import optuna
 
-    class IncumbentPruner(optuna.pruners.BasePruner):
-        """Prune when the trial's last reported running worst exceeds the best feasible complete value."""
-
-        def prune(self, study: optuna.Study, trial: optuna.trial.FrozenTrial) -> bool:
-            step = trial.last_step
-            if step is None:
-                return False
-            done = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
-            best = min((t.value for t in done if _is_feasible(t)), default=None)
-            return best is not None and trial.intermediate_values[step] > best
-
-    return IncumbentPruner()
+    done = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    return min((t.user_attrs.get("objective", t.value) for t in done if _is_feasible(t)), default=None)
 
 
 def _objective(ev: Evaluator) -> Callable:
@@ -320,49 +573,47 @@ def _objective(ev: Evaluator) -> Callable:
     def objective(trial: optuna.Trial) -> float:
         x = ev.space.suggest(trial)
         values = ev.space.params(x)
+        best = _incumbent(trial.study)
         worst = 0.0
         eps = []
-        for i in range(len(ev.scenarios)):
+        n = len(ev.scenarios)
+        for i in range(n):
             ep = ev.episode(i, values)
             eps.append(ep)
+            trial.set_user_attr("episodes", eps)
             if ep["diverged"] or ep["err_deg"] > PRUNE_ERROR_DEG:
-                trial.set_user_attr("episodes", eps)
-                _set_constraints(trial, [1e3, 1.0])
+                trial.set_user_attr("status", "diverged")
                 trial.set_user_attr("pruned_by", "divergence")
+                trial.report(DIVERGED_VALUE_DEG + 10.0 * (n - i - 1), n)  # the sampler's value (CMA-ES, TPE)
                 raise optuna.TrialPruned(f"diverged on {ep['scenario']}")
             worst = max(worst, ev.penalty(ep))
             trial.report(worst, i)
-            if trial.should_prune():
-                trial.set_user_attr("episodes", eps)
-                _set_constraints(trial, [max(worst - MARGIN_BOUND_DEG, 0.01), 0.0])
+            if best is not None and worst > best:  # a lower bound of the objective: it cannot win
+                trial.set_user_attr("status", "screened")
                 trial.set_user_attr("pruned_by", "incumbent")
                 raise optuna.TrialPruned()
-        trial.set_user_attr("episodes", eps)
-        if worst <= MARGIN_GATE_DEG:
-            margin_vals = ev.space.scaled(values, MARGIN_FACTOR)
-            margin = [ev.episode(i, margin_vals) for i in range(len(ev.scenarios))]
-            m_err = max(float("inf") if e["diverged"] else e["err_deg"] for e in margin)
-            amp = ev.episode(0, values, {"trajectory.amplitude": AMPLITUDE_FACTOR})
-            trial.set_user_attr("margin_episodes", margin)
-            trial.set_user_attr("amplitude_episode", amp)
-            c = [min(m_err, 1e3) - MARGIN_BOUND_DEG, 1.0 if amp["diverged"] else 0.0]
-        else:
-            c = [worst - MARGIN_BOUND_DEG, 0.0]
-        _set_constraints(trial, c)
-        return worst
+        trial.set_user_attr("objective", worst)
+        gate = best if best is not None else MARGIN_GATE_DEG
+        if worst > gate:
+            trial.set_user_attr("status", "not_checked")
+            return worst
+        cons, check_eps = run_checks(ev, values)
+        trial.set_user_attr("constraints", [1e3 if v is None else float(v) for v in cons.values()])
+        trial.set_user_attr("constraint_names", list(cons))
+        trial.set_user_attr("robustness", {k: v for k, v in cons.items()})
+        trial.set_user_attr("robustness_episodes", check_eps)
+        violation = sum(max(v, 0.0) for v in cons.values() if v is not None)
+        if violation <= 0:
+            trial.set_user_attr("status", "feasible")
+            return worst
+        trial.set_user_attr("status", "infeasible")
+        return max(worst, best if best is not None else worst) + INFEASIBLE_PENALTY_DEG + 0.1 * min(violation, 100.0)
 
     return objective
 
 
-def _set_constraints(trial: object, c: Sequence[float]) -> None:
-    """Record the two constraint values (Optuna's TPE reads them; also kept as a user attribute)."""
-    trial.set_user_attr("constraints", [float(v) for v in c])
-    trial.set_constraint("margin", float(c[0]))
-    trial.set_constraint("amplitude", float(c[1]))
-
-
 def _constraints(trial: object) -> list[float]:
-    return list(trial.user_attrs.get("constraints", [1e3, 1.0]))
+    return list(trial.user_attrs.get("constraints", []))
 
 
 # ----------------------------------------------------------------------------- storage and study
@@ -404,16 +655,107 @@ def storage_for(spec: str):  # noqa: ANN201 - optuna storage
     return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
 
 
-def open_study(storage: str, name: str, seed: int, space: SearchSpace):  # noqa: ANN201
-    """Create or load study ``name`` (minimise), TPE(seed, multivariate, constraints) + :class:`IncumbentPruner`."""
+def start_point(cfg: TuneConfig, space: SearchSpace) -> dict[str, float]:
+    """The first trial's point: ``cfg.warm_start`` mapped into ``space``, else the space's own start point.
+
+    Raises:
+        ConfigError: if the warm-start file is missing or its gains do not fit the space.
+
+    """
+    if not cfg.warm_start:
+        return space.start_point()
+    path = find_config(cfg.warm_start)
+    if not path.is_file():
+        raise ConfigError(f"--warm-start: {cfg.warm_start}: not found")
+    return space.from_values(P.read_param_file(path))
+
+
+def make_sampler(cfg: TuneConfig, seed: int, x0: dict[str, float]):  # noqa: ANN201 - optuna sampler
+    """CMA-ES (mean at ``x0``, σ0 a sixth of each normalised range) or multivariate TPE, seeded with ``seed``.
+
+    CMA-ES ranks a pruned trial by its last reported value (a screened trial's lower bound, a diverged one's
+    penalty), so pruning loses it no information.
+
+    Raises:
+        ConfigError: unknown sampler.
+
+    """
+    import warnings
+
     import optuna
 
-    sampler = optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=10)
-    pruner = _make_incumbent_pruner()
+    if cfg.sampler == "cmaes":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # consider_pruned_trials is marked experimental
+            return optuna.samplers.CmaEsSampler(x0=x0, seed=seed, consider_pruned_trials=True,
+                                                warn_independent_sampling=False)
+    if cfg.sampler == "tpe":
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=10)
+    raise ConfigError(f"--sampler: expected cmaes or tpe, got {cfg.sampler!r}")
+
+
+def open_study(storage: str, name: str, seed: int, space: SearchSpace,  # noqa: ANN201
+               cfg: TuneConfig | None = None):
+    """Create or load study ``name`` (minimise), the sampler of ``cfg`` (default CMA-ES) seeded ``seed``.
+
+    The start point (the warm start) is enqueued as the first trial.
+    """
+    import optuna
+
+    cfg = cfg or TuneConfig(space.controller, [], {}, seed)
+    x0 = start_point(cfg, space)
     study = optuna.create_study(storage=storage_for(storage), study_name=name, direction="minimize",
-                                sampler=sampler, pruner=pruner, load_if_exists=True)
-    study.enqueue_trial(space.start_point(), skip_if_exists=True)
+                                sampler=make_sampler(cfg, seed, x0), pruner=optuna.pruners.NopPruner(),
+                                load_if_exists=True)
+    study.enqueue_trial(x0, skip_if_exists=True)
     return study
+
+
+class Converged:
+    """Optuna callback: stop the study after ``patience`` finished trials without a better feasible one.
+
+    "Better" is below the best feasible objective × (1 − ``tolerance``); counted over the whole study (every
+    process's trials), from the trial that set the best.
+    """
+
+    def __init__(self, patience: int, tolerance: float) -> None:
+        """Keep the rule (``patience`` 0: never stop)."""
+        self.patience, self.tolerance = int(patience), float(tolerance)
+
+    def __call__(self, study: object, _trial: object = None) -> None:
+        """Stop ``study`` when the rule holds."""
+        if self.patience > 0 and trials_since_improvement(study, self.tolerance) >= self.patience:
+            study.stop()
+
+
+def history(study: object) -> list[list[float]]:
+    """The best-vs-trials curve: [trial number, best feasible objective so far] at every improvement."""
+    import optuna
+
+    out: list[list[float]] = []
+    best = math.inf
+    for t in sorted(study.get_trials(deepcopy=False), key=lambda t: t.number):
+        if t.state == optuna.trial.TrialState.COMPLETE and _is_feasible(t):
+            v = float(t.user_attrs.get("objective", t.value))
+            if v < best:
+                best = v
+                out.append([t.number, v])
+    return out
+
+
+def trials_since_improvement(study: object, tolerance: float) -> int:
+    """Finished trials after the last one that improved the best feasible objective by more than ``tolerance``."""
+    import optuna
+
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED, optuna.trial.TrialState.FAIL)
+    trials = sorted((t for t in study.get_trials(deepcopy=False) if t.state in finished), key=lambda t: t.number)
+    best, last = math.inf, -1
+    for k, t in enumerate(trials):
+        if t.state == optuna.trial.TrialState.COMPLETE and _is_feasible(t):
+            v = float(t.user_attrs.get("objective", t.value))
+            if v < best * (1.0 - tolerance) or best == math.inf:
+                best, last = v, k
+    return len(trials) - 1 - last
 
 
 def _worker(cfg: TuneConfig, storage: str, name: str, n_trials: int, seed: int) -> None:
@@ -422,8 +764,9 @@ def _worker(cfg: TuneConfig, storage: str, name: str, n_trials: int, seed: int) 
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     ev = Evaluator(cfg)
-    study = open_study(storage, name, seed, ev.space)
-    study.optimize(_objective(ev), n_trials=n_trials, gc_after_trial=False)
+    study = open_study(storage, name, seed, ev.space, cfg)
+    study.optimize(_objective(ev), n_trials=n_trials, gc_after_trial=False,
+                   callbacks=[Converged(cfg.patience, cfg.tolerance)])
 
 
 def best_trial(study: object) -> tuple[object | None, bool]:
@@ -433,9 +776,9 @@ def best_trial(study: object) -> tuple[object | None, bool]:
     done = [t for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))]
     if not done:
         return None, False
-    feasible = [t for t in done if all(c <= 0 for c in _constraints(t))]
+    feasible = [t for t in done if _is_feasible(t)]
     pool = feasible or done
-    return min(pool, key=lambda t: (t.value, t.number)), bool(feasible)
+    return min(pool, key=lambda t: (t.user_attrs.get("objective", t.value), t.number)), bool(feasible)
 
 
 def _finished(study: object) -> int:
@@ -457,7 +800,7 @@ def run_study(cfg: TuneConfig, storage: str, name: str, n_trials: int, jobs: int
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     ev = Evaluator(cfg)
-    study = open_study(storage, name, cfg.seed, ev.space)
+    study = open_study(storage, name, cfg.seed, ev.space, cfg)
     n0 = _finished(study)
     bar = tqdm(total=n_trials, desc=f"tune {cfg.controller}", unit="trial", disable=not progress, file=sys.stderr)
 
@@ -469,7 +812,8 @@ def run_study(cfg: TuneConfig, storage: str, name: str, n_trials: int, jobs: int
         bar.refresh()
 
     if jobs <= 1:
-        study.optimize(_objective(ev), n_trials=n_trials, callbacks=[show], gc_after_trial=False)
+        study.optimize(_objective(ev), n_trials=n_trials, gc_after_trial=False,
+                       callbacks=[show, Converged(cfg.patience, cfg.tolerance)])
     else:
         from concurrent.futures import ProcessPoolExecutor
         from multiprocessing import get_context
@@ -549,45 +893,63 @@ def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: in
     if best is None:
         raise BaxterDacError(f"study {name!r}: no completed trial (all pruned or failed)")
     scen0 = Scenario.load(cfg.scenarios[0], cfg.overrides)
-    space = SPACES[cfg.controller](effective_inertia(scen0))
+    space = space_class(cfg.controller, cfg.space)(effective_inertia(scen0))
     values = space.params(best.params)
+    value = float(best.user_attrs.get("objective", best.value))
     out.mkdir(parents=True, exist_ok=True)
     header = GAINS_HEADER.format(kind="feasible " if feasible else "", controller=cfg.controller,
                                  rate=float(scen0["control_rate_hz"]), number=best.number,
-                                 study=name, n_total=len(study.trials), value=best.value,
+                                 study=name, n_total=len(study.trials), value=value,
                                  scenarios=", ".join(Path(s).stem for s in cfg.scenarios), command=command)
     if not feasible:
-        header += "# WARNING: no trial met the margin constraints; these are the best infeasible gains.\n"
+        header += "# WARNING: no trial met the robustness constraints; these are the best infeasible gains.\n"
     write_gains(out / "gains.yaml", values, header)
     import optuna
 
     states = {s.name.lower(): sum(1 for t in study.trials if t.state == s) for s in optuna.trial.TrialState}
+    statuses: dict[str, int] = {}
+    for t in study.trials:
+        if t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED):
+            statuses[trial_status(t)] = statuses.get(trial_status(t), 0) + 1
+    ev_checks = robustness_checks([scen0, *(Scenario.load(f, cfg.overrides) for f in cfg.scenarios[1:])])
     doc = {
         "controller": cfg.controller,
         "rate_hz": float(scen0["control_rate_hz"]),
         "study": name,
         "storage": redact(storage),
         "seed": cfg.seed,
+        "sampler": cfg.sampler,
+        "space": space.name,
+        "warm_start": cfg.warm_start,
+        "start_point": start_point(cfg, space),
         "command": command,
         "scenarios": [str(s) for s in cfg.scenarios],
         "overrides": cfg.overrides,
-        "best_value": best.value,
+        "best_value": value,
         "best_trial": best.number,
         "feasible": feasible,
         "constraints": _constraints(best),
+        "robustness": best.user_attrs.get("robustness", {}),
+        "robustness_episodes": best.user_attrs.get("robustness_episodes", {}),
         "best_params": best.params,
         "gains": values,
         "per_scenario": best.user_attrs.get("episodes", []),
-        "margin_x1_5": best.user_attrs.get("margin_episodes", []),
-        "amplitude_x1_3": best.user_attrs.get("amplitude_episode"),
+        "history": history(study),
+        "trials_since_improvement": trials_since_improvement(study, cfg.tolerance),
+        "convergence": {"patience": cfg.patience, "tolerance": cfg.tolerance},
         "n_trials_run": n_run,
         "n_trials_total": len(study.trials),
         "trial_states": {k: v for k, v in states.items() if v},
+        "trial_status": statuses,
         "search_space": space.describe(),
         "tied": {"groups": {g: [JOINT_NAMES[i] for i in idx] for g, idx in GROUPS.items()}},
         "objective": {"sat_penalty_deg": SAT_PENALTY_DEG, "rough_penalty_deg": ROUGH_PENALTY_DEG,
-                      "margin_factor": MARGIN_FACTOR, "margin_bound_deg": MARGIN_BOUND_DEG,
-                      "amplitude_factor": AMPLITUDE_FACTOR, "margin_gate_deg": MARGIN_GATE_DEG},
+                      "prune_error_deg": PRUNE_ERROR_DEG, "margin_gate_deg": MARGIN_GATE_DEG},
+        "robustness_rules": {
+            "bound_deg": ROBUST_BOUND_DEG,
+            "checks": [{"name": c.name, "gains_factor": c.factor, "overrides": dict(c.extra),
+                        "scenarios": "first" if c.amplitude_only else "all"} for c in ev_checks],
+        },
     }
     (out / "tune.json").write_text(json.dumps(doc, indent=2, default=float))
     if figures:
@@ -612,6 +974,15 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentPa
                                      f"${STORAGE_ENV}, else DIR/study.journal); passwords are never printed")
     p.add_argument("--study", help="study name (default tune-<controller>-<rate>hz)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument("--sampler", choices=("cmaes", "tpe"), default="cmaes", help="Optuna sampler (default cmaes)")
+    p.add_argument("--space", help="search space (dac: pid23, the default, or tied, the former one)")
+    p.add_argument("--warm-start", metavar="FILE",
+                   help="gains file the first trial and CMA-ES's mean start from (default for the DAC: the "
+                        "rate's config/pid_tuned_*.yaml, Sec. 4 step 2: the PID part first)")
+    p.add_argument("--patience", type=int, default=0,
+                   help="stop after N finished trials without a better feasible one (default 0: run --trials)")
+    p.add_argument("--tolerance", type=float, default=0.01,
+                   help="relative improvement that counts for --patience (default 0.01)")
     p.add_argument("--out", help="output directory (default ./runs/tune-<controller>-<rate>hz/)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -683,15 +1054,25 @@ def cmd_tune(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     storage = args.storage or os.environ.get(STORAGE_ENV) or str((out / "study.journal").resolve())
     name = args.study or f"tune-{tag}"
-    cfg = TuneConfig(args.controller, files, overrides, args.seed)
+    if args.patience < 0:
+        raise ConfigError(f"--patience: expected >= 0, got {args.patience}")
+    if not (math.isfinite(args.tolerance) and 0.0 <= args.tolerance < 1.0):
+        raise ConfigError(f"--tolerance: expected 0 <= tolerance < 1, got {args.tolerance}")
+    warm = args.warm_start
+    if warm is None and args.controller == "dac" and args.space in (None, "pid23"):
+        default = config_dir() / f"pid_tuned_{'1khz' if rate >= 500 else '100hz'}.yaml"
+        warm = str(default) if default.is_file() else None
+    cfg = TuneConfig(args.controller, files, overrides, args.seed, args.space, args.sampler, warm,
+                     args.patience, args.tolerance)
+    space_class(cfg.controller, cfg.space)  # fail early on an unknown space
     argv = " ".join(sys.argv[1:]) if sys.argv[1:2] == ["tune"] else f"tune ({args})"
     command = redact(f"baxter-dac {argv}")
     t0 = time.perf_counter()
     study = run_study(cfg, storage, name, args.trials, args.jobs, progress=not args.no_progress)
     doc = summarize(study, cfg, storage, name, args.trials, command, out, figures=not args.no_figures)
     print(f"best trial {doc['best_trial']}: {doc['best_value']:.4f}° "
-          f"({'feasible' if doc['feasible'] else 'NO trial met the margin constraints'}; "
-          f"margin/amplitude constraints {[round(c, 4) for c in doc['constraints']]})")
+          f"({'feasible' if doc['feasible'] else 'NO trial met the robustness constraints'}; "
+          f"robustness {({k: (None if v is None else round(v, 4)) for k, v in doc['robustness'].items()})})")
     for ep in doc["per_scenario"]:
         print(f"  {ep['scenario']}: {ep['err_deg']:.4f}°  sat {100 * ep['sat']:.1f} %  "
               f"RMS dτ/dt {ep['rough']:.0f} N·m/s")

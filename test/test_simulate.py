@@ -126,7 +126,7 @@ def test_venv_cli_entry_point_runs() -> None:
 
 
 def test_command_delay_holds_the_previous_command_for_its_physics_steps() -> None:
-    """command_delay_s: 0 is the lockstep episode; 2 ms changes the run a little; more than a period is refused."""
+    """command_delay_s: 0 is the lockstep episode; 2 ms changes the run a little; above 1 s is refused."""
     base = run_episode(Scenario.load(None, {"duration_s": 1.0}))
     same = run_episode(Scenario.load(None, {"duration_s": 1.0, "command_delay_s": 0.0}))
     late = run_episode(Scenario.load(None, {"duration_s": 1.0, "command_delay_s": 0.002}))
@@ -134,4 +134,57 @@ def test_command_delay_holds_the_previous_command_for_its_physics_steps() -> Non
     diff = np.max(np.abs(late.q_true - base.q_true))
     assert 0.0 < diff < np.radians(1.0)
     with pytest.raises(ConfigError):
-        _ = Scenario.load(None, {"command_delay_s": 0.02}).delay_substeps
+        _ = Scenario.load(None, {"command_delay_s": 2.0}).delay_substeps  # above the declared range (1 s)
+
+
+class _SpySim:
+    """The real MuJoCo simulator, with the physics step at which each torque command arrived recorded."""
+
+    def __init__(self, sim: object) -> None:
+        self.sim, self.steps, self.arrivals = sim, 0, []
+
+    def physics_step(self) -> None:
+        self.sim.physics_step()
+        self.steps += 1
+
+    def command_torque(self, tau: np.ndarray) -> None:
+        self.arrivals.append((self.steps, np.array(tau)))
+        self.sim.command_torque(tau)
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.sim, name)
+
+
+@pytest.mark.parametrize("delay_s", [0.0, 0.003, 0.010, 0.025])
+def test_a_command_acts_from_its_sample_plus_the_delay_even_beyond_a_period(delay_s: float) -> None:
+    """command_delay_s longer than a period queues the commands: command k reaches the arm at k·T + delay."""
+    from baxter_dac.simulate import build_simulator
+
+    scen = Scenario.load(None, {"duration_s": 0.5, "command_delay_s": delay_s})
+    spy = _SpySim(build_simulator(scen))
+    log = run_episode(scen, simulator=spy)
+    n_sub, n_delay = scen.substeps, scen.delay_substeps
+    assert n_delay == round(delay_s / 0.001)
+    arrived = [(s, tau) for s, tau in spy.arrivals]
+    assert len(arrived) == sum(1 for k in range(len(log.t)) if k * n_sub + n_delay < spy.steps)
+    for k, (step, tau) in enumerate(arrived):
+        assert step == k * n_sub + n_delay
+        np.testing.assert_array_equal(tau, log.tau[k])
+
+
+def test_states_at_a_lower_rate_step_the_loop_only_when_they_arrive() -> None:
+    """state_rate_hz 100 at 1 kHz: the law steps every 10th period; a rate that does not divide is refused."""
+    scen = Scenario.load(None, {"duration_s": 1.0, "control_rate_hz": 1000.0, "state_rate_hz": 100.0})
+    assert scen.state_every == 10
+    log = run_episode(scen)
+    state_periods = set(range(0, len(log.t), 10))
+    q_changes = set(np.flatnonzero(np.any(np.diff(log.q, axis=0) != 0.0, axis=1)) + 1)
+    tau_changes = set(np.flatnonzero(np.any(np.diff(log.tau, axis=0) != 0.0, axis=1)) + 1)
+    assert q_changes <= state_periods and tau_changes <= state_periods  # new states only, the torque held between
+    assert len(tau_changes) > 0.9 * len(state_periods)
+    assert set(log.supervisor) == {"ACTIVE"}
+    assert Scenario.load(None, {"control_rate_hz": 1000.0, "state_rate_hz": 1000.0}).state_every == 1
+    with pytest.raises(ConfigError, match="divisor"):
+        _ = Scenario.load(None, {"control_rate_hz": 1000.0, "state_rate_hz": 300.0}).state_every
+    with pytest.raises(ConfigError, match="divisor"):
+        _ = Scenario.load(None, {"control_rate_hz": 100.0, "state_rate_hz": 200.0}).state_every

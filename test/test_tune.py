@@ -19,6 +19,7 @@ from baxter_dac.controllers.dac import TABLE2, DacGains
 from baxter_dac.scenario import Scenario
 from baxter_dac.tune import (
     DacSpace,
+    DacTiedSpace,
     Evaluator,
     PidSpace,
     TdeSpace,
@@ -44,8 +45,8 @@ def _short_scenario(tmp: Path, name: str = "short", extra: str = "") -> Path:
 
 
 def test_dac_space_start_point_is_table2_where_groups_agree() -> None:
-    """DacSpace maps its start point to Table 2 (p2, p3, α2, β2 = 0.1·α2, γ, λ) and ties β1 = 0.1·α1."""
-    sp = DacSpace(np.ones(7))
+    """DacTiedSpace (the former space) maps its start point to Table 2 (p2, p3, α2, β2 = 0.1·α2, γ, λ), β1 = 0.1·α1."""
+    sp = DacTiedSpace(np.ones(7))
     v = sp.params(sp.start_point())
     for n in ("p2", "p3", "alpha2", "beta2", "gamma1", "lambda1", "gamma2", "lambda2"):
         np.testing.assert_allclose(v[f"dac.{n}"], getattr(TABLE2, n), rtol=1e-12)
@@ -55,7 +56,7 @@ def test_dac_space_start_point_is_table2_where_groups_agree() -> None:
 
 def test_dac_margin_rule_is_dacgains_scaled() -> None:
     """DacSpace.scaled(×1.5) equals DacGains.scaled(1.5): every adaptation rate and δ, ρ ×1.5, p2/p3 kept."""
-    sp = DacSpace(np.ones(7))
+    sp = DacTiedSpace(np.ones(7))
     v = sp.params(sp.start_point())
     strip = {k.removeprefix("dac."): x for k, x in v.items()}
     expected = DacGains.from_mapping(strip).scaled(1.5)
@@ -90,7 +91,8 @@ def test_diverging_trial_is_pruned(tmp_path) -> None:  # noqa: ANN001
     bad, good = study.trials
     assert bad.state == optuna.trial.TrialState.PRUNED and bad.user_attrs["pruned_by"] == "divergence"
     assert good.state == optuna.trial.TrialState.COMPLETE and good.value < 3.0
-    assert len(good.user_attrs["constraints"]) == 2
+    assert good.user_attrs["constraint_names"] == [c.name for c in ev.checks]
+    assert len(good.user_attrs["constraints"]) == len(ev.checks) == 5  # delay, noise, ×1.5, ×0.67, amplitude
 
 
 def _tune(args: list[str]) -> dict:
