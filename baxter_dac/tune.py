@@ -376,6 +376,21 @@ class CtcSpace(SearchSpace):
         """Kp, Kd, Ki times ``factor``."""
         return scale_gains("ctc_nominal", values, factor)
 
+    def from_values(self, values: dict[str, object]) -> dict[str, float]:
+        """From ``ctc.kp/kd/ki`` (per group geometric means of ωn, ζ, T_i), clipped to the bounds.
+
+        Raises:
+            ConfigError: if ``values`` lack the CTC gains.
+
+        """
+        if not all(f"ctc.{n}" in values for n in ("kp", "ki", "kd")):
+            raise ConfigError("--warm-start: expected a CTC gains file (ctc.kp, ctc.ki, ctc.kd)")
+        kp, ki, kd = (np.asarray(values[f"ctc.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
+        x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp)).items()}
+        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp))).items()})
+        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
+        return self.clip(x)
+
     def start_point(self) -> dict[str, float]:
         """The module defaults (ωn = 20 rad/s, ζ = 1) with T_i = 1 s."""
         return {**{f"omega_n_{g}": 20.0 for g in GROUPS}, **{f"zeta_{g}": 1.0 for g in GROUPS},
@@ -397,6 +412,21 @@ class TdeSpace(SearchSpace):
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """M̄ times ``factor`` (τ = M̄·(q̈_r + K_D ė + K_P e) + N̂: every feedback torque ×factor)."""
         return scale_gains("tde", values, factor)
+
+    def from_values(self, values: dict[str, object]) -> dict[str, float]:
+        """From ``tde.mbar_scale/kp/kd`` (per group geometric means of ωn, ζ), clipped to the bounds.
+
+        Raises:
+            ConfigError: if ``values`` lack the TDE gains.
+
+        """
+        if not all(f"tde.{n}" in values for n in ("mbar_scale", "kp", "kd")):
+            raise ConfigError("--warm-start: expected a TDE gains file (tde.mbar_scale, tde.kp, tde.kd)")
+        kp, kd = (np.asarray(values[f"tde.{n}"], dtype=float) for n in ("kp", "kd"))
+        x = {"mbar_scale": float(values["tde.mbar_scale"])}
+        x.update({f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp)).items()})
+        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp))).items()})
+        return self.clip(x)
 
     def start_point(self) -> dict[str, float]:
         """The module defaults: c = 0.17, ωn = 7 rad/s, ζ = 1."""
@@ -439,6 +469,7 @@ class TuneConfig:
     warm_start: str | None = None  # a gains file the first trial (and CMA-ES's mean) starts from
     patience: int = 0  # stop after this many finished trials without a better feasible one (0: never)
     tolerance: float = 0.01  # "better": below the best × (1 - tolerance)
+    sigma0: float = 0.1  # CMA-ES's initial step, a share of each dimension's normalised (log) range
 
 
 class Evaluator:
@@ -670,8 +701,22 @@ def start_point(cfg: TuneConfig, space: SearchSpace) -> dict[str, float]:
     return space.from_values(P.read_param_file(path))
 
 
+def default_warm_start(controller: str, rate_hz: float) -> str | None:
+    """The default warm start of ``controller`` at ``rate_hz``: a shipped gains file, or None if none ships.
+
+    For the DAC the tuned PID of the rate (Sec. 4 step 2: the PID part first); for a baseline its own tuned
+    file (the 1 kHz file, else the 100 Hz one).
+    """
+    from baxter_dac.assembly import tuned_gains_file
+
+    try:
+        return str(tuned_gains_file("pid_tuned" if controller == "dac" else f"{controller}_tuned", rate_hz))
+    except ConfigError:
+        return None
+
+
 def make_sampler(cfg: TuneConfig, seed: int, x0: dict[str, float]):  # noqa: ANN201 - optuna sampler
-    """CMA-ES (mean at ``x0``, σ0 a sixth of each normalised range) or multivariate TPE, seeded with ``seed``.
+    """CMA-ES (mean at ``x0``, σ0 = ``cfg.sigma0`` of each normalised range) or multivariate TPE, seeded ``seed``.
 
     CMA-ES ranks a pruned trial by its last reported value (a screened trial's lower bound, a diverged one's
     penalty), so pruning loses it no information.
@@ -687,7 +732,7 @@ def make_sampler(cfg: TuneConfig, seed: int, x0: dict[str, float]):  # noqa: ANN
     if cfg.sampler == "cmaes":
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # consider_pruned_trials is marked experimental
-            return optuna.samplers.CmaEsSampler(x0=x0, seed=seed, consider_pruned_trials=True,
+            return optuna.samplers.CmaEsSampler(x0=x0, sigma0=cfg.sigma0, seed=seed, consider_pruned_trials=True,
                                                 warn_independent_sampling=False)
     if cfg.sampler == "tpe":
         return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=10)
@@ -936,7 +981,7 @@ def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: in
         "per_scenario": best.user_attrs.get("episodes", []),
         "history": history(study),
         "trials_since_improvement": trials_since_improvement(study, cfg.tolerance),
-        "convergence": {"patience": cfg.patience, "tolerance": cfg.tolerance},
+        "convergence": {"patience": cfg.patience, "tolerance": cfg.tolerance, "sigma0": cfg.sigma0},
         "n_trials_run": n_run,
         "n_trials_total": len(study.trials),
         "trial_states": {k: v for k, v in states.items() if v},
@@ -979,6 +1024,8 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentPa
     p.add_argument("--warm-start", metavar="FILE",
                    help="gains file the first trial and CMA-ES's mean start from (default for the DAC: the "
                         "rate's config/pid_tuned_*.yaml, Sec. 4 step 2: the PID part first)")
+    p.add_argument("--sigma0", type=float, default=0.1,
+                   help="CMA-ES's initial step as a share of each dimension's (log) range (default 0.1)")
     p.add_argument("--patience", type=int, default=0,
                    help="stop after N finished trials without a better feasible one (default 0: run --trials)")
     p.add_argument("--tolerance", type=float, default=0.01,
@@ -1059,11 +1106,12 @@ def cmd_tune(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.tolerance) and 0.0 <= args.tolerance < 1.0):
         raise ConfigError(f"--tolerance: expected 0 <= tolerance < 1, got {args.tolerance}")
     warm = args.warm_start
-    if warm is None and args.controller == "dac" and args.space in (None, "pid23"):
-        default = config_dir() / f"pid_tuned_{'1khz' if rate >= 500 else '100hz'}.yaml"
-        warm = str(default) if default.is_file() else None
+    if warm is None and not (args.controller == "dac" and args.space == "tied"):
+        warm = default_warm_start(args.controller, rate)
+    if not (math.isfinite(args.sigma0) and 0.0 < args.sigma0 <= 1.0):
+        raise ConfigError(f"--sigma0: expected 0 < sigma0 <= 1, got {args.sigma0}")
     cfg = TuneConfig(args.controller, files, overrides, args.seed, args.space, args.sampler, warm,
-                     args.patience, args.tolerance)
+                     args.patience, args.tolerance, args.sigma0)
     space_class(cfg.controller, cfg.space)  # fail early on an unknown space
     argv = " ".join(sys.argv[1:]) if sys.argv[1:2] == ["tune"] else f"tune ({args})"
     command = redact(f"baxter-dac {argv}")

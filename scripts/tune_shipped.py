@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Re-tune every shipped gains file under one budget rule and write the convergence summary.
+
+The rule, the same for every controller at a rate: ``--seeds`` independent CMA-ES studies (``--jobs 1``
+each, so each is deterministic for its seed), each of at most ``--trials`` trials, stopped earlier after
+``--patience`` finished trials without a 1 % better feasible one. The best feasible trial over the seeds
+becomes ``config/<controller>_tuned_<rate>.yaml``. The PID runs first: the DAC's studies start from its
+result (the paper's Sec. 4 step 2, ``baxter-dac tune --warm-start``'s default).
+
+    .venv/bin/python scripts/tune_shipped.py --rate 100 --out runs/tune-shipped
+    .venv/bin/python scripts/tune_shipped.py --rate 1000 --trials 400 --seeds 2 --out runs/tune-shipped
+
+Writes ``OUT/summary-<rate>.json``: per controller and seed the best value, the trials run, the trial
+statuses and the best-vs-trials curve (tune.json's ``history``). Studies are resumable (journal files in
+OUT): the same command continues them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _tune(controller: str, rate: float, seed: int, args: argparse.Namespace) -> dict:
+    tag = f"{controller}-{rate:g}hz-seed{seed}"
+    out = Path(args.out) / tag
+    cmd = [str(Path(sys.executable).parent / "baxter-dac"), "tune", "--controller", controller, "--rate", f"{rate:g}",
+           "--trials", str(args.trials), "--patience", str(args.patience), "--seed", str(seed),
+           "--jobs", "1", "--out", str(out), "--study", tag, "--no-progress", "--no-figures"]
+    log = out.with_suffix(".log")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("w") as f:
+        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT, check=False).returncode
+    if rc != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({rc}); see {log}")
+    doc = json.loads((out / "tune.json").read_text())
+    return {"controller": controller, "seed": seed, "dir": str(out), "best_value": doc["best_value"],
+            "feasible": doc["feasible"], "n_trials_total": doc["n_trials_total"],
+            "trial_status": doc["trial_status"], "history": doc["history"],
+            "trials_since_improvement": doc["trials_since_improvement"], "robustness": doc["robustness"],
+            "warm_start": doc["warm_start"]}
+
+
+def _ship(controller: str, rate: float, runs: list[dict]) -> dict:
+    pool = [r for r in runs if r["feasible"]] or runs
+    best = min(pool, key=lambda r: r["best_value"])
+    dst = ROOT / "config" / f"{controller}_tuned_{'1khz' if rate >= 500 else '100hz'}.yaml"
+    shutil.copyfile(Path(best["dir"]) / "gains.yaml", dst)
+    return {"shipped": str(dst.relative_to(ROOT)), "seed": best["seed"], "best_value": best["best_value"],
+            "feasible": best["feasible"]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the studies of ``--controllers`` at ``--rate``; ship the best gains; write the summary."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rate", type=float, default=100.0)
+    ap.add_argument("--controllers", nargs="+", default=["pid", "ctc", "tde", "dac"])
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--trials", type=int, default=800)
+    ap.add_argument("--patience", type=int, default=250)
+    ap.add_argument("--parallel", type=int, default=2, help="studies run at once (default 2)")
+    ap.add_argument("--out", default="runs/tune-shipped")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    summary: dict = {"rate_hz": args.rate, "rule": {"seeds": args.seeds, "max_trials": args.trials,
+                                                    "patience": args.patience, "tolerance": 0.01,
+                                                    "sampler": "cmaes", "jobs_per_study": 1}, "controllers": {}}
+    order = [c for c in args.controllers if c != "dac"] + (["dac"] if "dac" in args.controllers else [])
+    with ThreadPoolExecutor(args.parallel) as pool:
+        # the DAC after the PID (its warm start); the others in any order
+        first = [c for c in order if c != "dac"]
+        futs = {c: [pool.submit(_tune, c, args.rate, s, args) for s in range(args.seeds)] for c in first}
+        for c in first:
+            runs = [f.result() for f in futs[c]]
+            summary["controllers"][c] = {"runs": runs, **_ship(c, args.rate, runs)}
+            print(f"{c}: {summary['controllers'][c]['best_value']:.4f}° (seed {summary['controllers'][c]['seed']})",
+                  flush=True)
+        if "dac" in order:
+            runs = [f.result() for f in [pool.submit(_tune, "dac", args.rate, s, args) for s in range(args.seeds)]]
+            summary["controllers"]["dac"] = {"runs": runs, **_ship("dac", args.rate, runs)}
+            print(f"dac: {summary['controllers']['dac']['best_value']:.4f}°", flush=True)
+    path = Path(args.out) / f"summary-{args.rate:g}hz.json"
+    path.write_text(json.dumps(summary, indent=2))
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
