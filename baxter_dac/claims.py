@@ -21,6 +21,9 @@ NOMINAL = "bench_nominal.yaml"
 #: The tuned DAC and the equally-tuned decentralized baselines (same tuner, budget, training set).
 TUNED_DAC = "dac_tuned"
 TUNED_BASELINES = ("pid_tuned", "tde_tuned", "ctc_tuned")
+#: The tuned DAC with its adaptation rates 0 (the ablation), and the detuning factors the claims compare at.
+NO_ADAPTATION = "dac_tuned_noadapt"
+DETUNE_CLAIM_FACTORS = (0.5,)
 #: Scenarios standing for "unknown end-effector mass" and "configuration change" in the claims.
 PAYLOAD_SCENARIOS = ("bench_payload_0_5kg", "bench_payload_1kg", "bench_payload_2kg", "bench_payload_change")
 CONFIGURATION_SCENARIOS = ("bench_nominal", "bench_fast")
@@ -227,6 +230,25 @@ def claims(results: Sequence[dict]) -> list[dict]:
         add(claim7, *row)
     else:
         add(claim7, "not measured (no held-out cells of dac_tuned and a tuned baseline)", "not measured")
+
+    claim8 = ("Adaptation earns its place: the tuned DAC ahead of the same gains with every adaptation rate 0 "
+              "(f alone, the PID of eq. 23) on held-out scenarios")
+    row = _compare(by, TUNED_DAC, [NO_ADAPTATION], list(dict.fromkeys(held)))
+    if row:
+        add(claim8, *row)
+    else:
+        add(claim8, f"not measured (no held-out cells of {TUNED_DAC} and {NO_ADAPTATION})", "not measured")
+
+    for factor in DETUNE_CLAIM_FACTORS:
+        claim = (f"Detuned: the tuned DAC with all gains ×{factor:g} ahead of every tuned baseline ×{factor:g} "
+                 "on held-out scenarios")
+        mine = f"{TUNED_DAC}_x{factor:g}"
+        held_d = [c["scenario"] for c in results if c.get("set") == "heldout" and c["controller"] == mine]
+        row = _compare(by, mine, [f"{b}_x{factor:g}" for b in TUNED_BASELINES], list(dict.fromkeys(held_d)))
+        if row:
+            add(claim, *row)
+        else:
+            add(claim, f"not measured (no held-out cells of {mine})", "not measured")
     return out
 
 

@@ -258,6 +258,8 @@ class DacSpace(SearchSpace):
             delta, rho = (np.asarray(values[f"dac.{n}"], dtype=float) for n in ("delta", "rho"))
             x = self._pid_point(delta * p3 + rho * p2, delta * p2, rho * p3)
             x.update({f"p2_{g}": v for g, v in self.group_mean(p2).items()})
+            for g, c in self.group_mean(p3 / p2).items():  # the root of this c (both roots give the same f)
+                x[f"root_{g}"] = max(c * x[f"omega_n_{g}"] / (2 * x[f"zeta_{g}"]) - 1.0, 1e-300)
             for rate, weight in self._RATE.items():
                 r = np.maximum(np.asarray(values.get(f"dac.{rate}", [0.0] * 7), dtype=float), 1e-300)
                 wgt = np.asarray(values.get(f"dac.{weight}", [0.0] * 7), dtype=float)

@@ -194,3 +194,27 @@ def test_every_law_is_validated_by_the_base_class_once(kind: str) -> None:
     with pytest.raises(ConfigError, match="dt"):
         ctrl.step(q, z, q, z, z, 0.0)
     assert "step" not in vars(type(ctrl))  # the law implements only its equations (law), not the checks
+
+
+def test_the_default_matrix_adds_adaptation_off_and_the_detuning_table(tmp_path) -> None:  # noqa: ANN001
+    """Default kinds: dac_tuned_noadapt in table (c); the detuned variants run only on train/held-out, in table (d)."""
+    from baxter_dac.bench import detuned_kinds, matrix_kinds
+
+    assert "dac_tuned_noadapt" in matrix_kinds() and "dac_tuned_x1.5" in matrix_kinds()
+    assert set(detuned_kinds()) == {f"{t}_x{f:g}" for t in ("dac_tuned", "pid_tuned", "tde_tuned", "ctc_tuned")
+                                    for f in (0.5, 0.75, 1.5)} - {"dac_tuned_x1.5"}
+    short = tmp_path / "heldout_short.yaml"
+    short.write_text("/**:\n  ros__parameters:\n    scenario:\n      name: heldout_short\n"
+                     "    gains_file: dac_table2.yaml\n    duration_s: 2.0\n")
+    nominal = tmp_path / "bench_short.yaml"
+    nominal.write_text(short.read_text().replace("heldout_short", "bench_short"))
+    results = run_matrix(None, [str(short), str(nominal)], jobs=2, progress=False, timing_rounds=1)
+    kinds = {s: {c["controller"] for c in results if c["scenario"] == s} for s in ("heldout_short", "bench_short")}
+    assert kinds["bench_short"] == set(matrix_kinds())
+    assert kinds["heldout_short"] == set(matrix_kinds()) | set(detuned_kinds())
+    md = write_reports(results, tmp_path / "out")[1].read_text()
+    table_d = md.split("## (d)")[1].split("## (b)")[0]
+    assert "| dac_tuned | heldout |" in table_d and "| pid_tuned | heldout |" in table_d
+    assert "| dac_tuned | train |" not in table_d  # no training scenario in this run
+    assert "dac_tuned_noadapt" in md.split("## (c)")[1].split("## (d)")[0]
+    assert "dac_tuned_x0.5" not in md.split("## (a) Matrix")[1].split("## (c)")[0]  # not in the matrix table

@@ -120,3 +120,22 @@ def test_comparison_names_a_diverged_worst_case() -> None:
     cells = [cell("a", "dac", 0.5), cell("a", "pid", 99.0, diverged=True)]
     row = verdict(cells, "Better than decentralized PID")
     assert row["verdict"] == "holds" and "vs diverged" in row["measured"]
+
+
+def test_adaptation_and_detuning_claims_from_their_cells() -> None:
+    """Claim 8 compares the tuned DAC with its adaptation-off cell; claim 9 the ×0.5 cells; both ways and unmeasured."""
+    held = ("heldout_a", "heldout_b")
+    wins = [cell(s, "dac_tuned", 0.3, set_="heldout") for s in held] + \
+        [cell(s, "dac_tuned_noadapt", 0.4, set_="heldout") for s in held]
+    assert verdict(wins, "Adaptation earns")["verdict"] == "holds"
+    loses = [cell(s, "dac_tuned", 0.3, set_="heldout") for s in held] + \
+        [cell(s, "dac_tuned_noadapt", 0.3, set_="heldout") for s in held]  # a tie is not a win
+    assert verdict(loses, "Adaptation earns")["verdict"] == "does not hold"
+    assert verdict(wins[:2], "Adaptation earns")["verdict"] == "not measured"
+    detuned = [cell(s, "dac_tuned_x0.5", 1.2, set_="heldout") for s in held] + \
+        [cell(s, f"{b}_x0.5", e, set_="heldout") for s in held for b, e in
+         (("pid_tuned", 6.5), ("tde_tuned", 2.0), ("ctc_tuned", 1.0))]
+    row = verdict(detuned, "Detuned: the tuned DAC with all gains ×0.5")
+    assert row["verdict"].startswith("depends") and "vs ctc_tuned_x0.5: no" in row["verdict"]
+    assert verdict([cell("heldout_a", "dac_tuned_x0.5", 1.0, set_="heldout")],
+                   "Detuned")["verdict"] == "not measured"

@@ -12,6 +12,8 @@ import numpy as np
 import optuna
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from baxter_dac import params as P
 from baxter_dac.cli import main
@@ -184,6 +186,37 @@ def test_tune_rejects_bad_arguments(tmp_path, capsys) -> None:  # noqa: ANN001
     assert "--storage: cannot open 'bogus://x'" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(("args", "named"), [
+    (["--patience", "-1"], "--patience: expected >= 0, got -1"),
+    (["--tolerance", "1.0"], "--tolerance: expected 0 <= tolerance < 1, got 1.0"),
+    (["--tolerance", "nan"], "--tolerance"),
+    (["--sigma0", "0"], "--sigma0: expected 0 < sigma0 <= 1, got 0.0"),
+    (["--sigma0", "1.5"], "--sigma0"),
+    (["--space", "nope"], "--space: expected one of ['pid23', 'tied'] for dac, got 'nope'"),
+    (["--controller", "pid", "--space", "tied"], "--space: expected one of ['default'] for pid"),
+    (["--warm-start", "nope.yaml"], "--warm-start: nope.yaml: not found"),
+    (["--controller", "pid", "--warm-start", "dac_table2.yaml"], "--warm-start: expected a PID gains file"),
+])
+def test_tune_refuses_bad_search_options_with_their_reason(tmp_path, capsys, args, named) -> None:  # noqa: ANN001
+    """Each invalid sampler/space/convergence option ends with rc 2 and its reason, before any trial runs."""
+    assert main(["tune", "--trials", "1", "--no-progress", "--out", str(tmp_path), *args]) == 2
+    assert named in capsys.readouterr().err
+    assert not (tmp_path / "tune.json").exists()
+
+
+def test_tied_sigma_and_tpe_options_reach_the_study(tmp_path) -> None:  # noqa: ANN001
+    """--space tied, --sampler tpe, --sigma0, --patience are what tune.json reports (and the tied space's dims)."""
+    scen = str(_short_scenario(tmp_path))
+    doc = _tune(["--scenarios", scen, "--space", "tied", "--sampler", "tpe", "--trials", "3", "--patience", "5",
+                 "--sigma0", "0.2", "--out", str(tmp_path / "t")])
+    assert doc["space"] == "tied" and doc["sampler"] == "tpe" and doc["warm_start"] is None
+    assert doc["convergence"] == {"patience": 5, "tolerance": 0.01, "sigma0": 0.2}
+    assert set(doc["search_space"]) == {d.name for d in DacTiedSpace.dims}
+    doc = _tune(["--scenarios", scen, "--trials", "2", "--out", str(tmp_path / "p")])
+    assert doc["space"] == "pid23" and Path(doc["warm_start"]).name == "pid_tuned_100hz.yaml"
+    assert set(doc["search_space"]) == {d.name for d in DacSpace.dims} and len(DacSpace.dims) == 28
+
+
 def test_shipped_tuned_files_load_as_gains_files() -> None:
     """Each shipped config/*_tuned_*.yaml is a ROS parameter file that resolves against the controller's specs."""
     files = sorted(config_dir().glob("*_tuned_*.yaml"))
@@ -295,3 +328,122 @@ def test_a_refused_postgresql_connection_names_the_url_without_its_password(tmp_
                "--no-figures", "--no-progress", "--out", str(tmp_path / "r")])
     err = capsys.readouterr().err
     assert rc == 2 and "tuner:***@127.0.0.1:9" in err and PG_PASSWORD not in err, err
+
+
+# ----------------------------------------------------------------------------- the DAC's space contains its PID
+_G = ("shoulder", "elbow", "wrist")
+
+
+def _inertia() -> np.ndarray:
+    from baxter_dac.assembly import effective_inertia
+
+    return effective_inertia(Scenario.load(None))
+
+
+@settings(max_examples=60, deadline=None)
+@given(w=st.lists(st.floats(3.0, 120.0), min_size=3, max_size=3), z=st.lists(st.floats(0.2, 3.0), min_size=3,
+                                                                               max_size=3),
+       ti=st.lists(st.floats(0.01, 5.0), min_size=3, max_size=3))
+def test_every_pid_of_the_pid_space_that_eq23_can_express_is_a_point_of_the_dac_space(w, z, ti) -> None:  # noqa: ANN001
+    """A PidSpace point with ωn·T_i ≥ 8ζ maps into DacSpace's bounds and back to the same KP, KI, KD (eq. 23)."""
+    inertia = _inertia()
+    pid_x = {**{f"omega_n_{g}": a for g, a in zip(_G, w, strict=True)}, **{f"zeta_{g}": a for g, a in zip(_G, z,
+                                                                                                       strict=True)},
+             **{f"ti_{g}": a for g, a in zip(_G, ti, strict=True)}}
+    expressible = all(a * c >= 8 * b for a, b, c in zip(w, z, ti, strict=True))
+    pid = PidSpace(inertia).params(pid_x)
+    dac = DacSpace(inertia)
+    x = dac.from_values(pid)
+    for d in dac.dims:
+        assert d.low <= x[d.name] <= d.high, d.name
+    kp, ki, kd = DacGains.from_mapping({k.removeprefix("dac."): v for k, v in dac.params(x).items()}).equivalent_pid()
+    if expressible:
+        np.testing.assert_allclose(kp, pid["pid.kp"], rtol=1e-9)
+        np.testing.assert_allclose(ki, pid["pid.ki"], rtol=1e-9)
+        np.testing.assert_allclose(kd, pid["pid.kd"], rtol=1e-9)
+    else:  # the nearest eq. 23 PID: KP and KD kept, KI at its largest, KP²/(4·KD)
+        np.testing.assert_allclose(kp, pid["pid.kp"], rtol=1e-9)
+        np.testing.assert_allclose(kd, pid["pid.kd"], rtol=1e-9)
+        np.testing.assert_allclose(ki, np.minimum(pid["pid.ki"], kp**2 / (4 * kd)), rtol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(u=st.lists(st.floats(-1.0, 1.0), min_size=28, max_size=28))
+def test_no_point_of_the_dac_space_has_a_pid_beyond_the_am_gm_bound(u) -> None:  # noqa: ANN001
+    """Every DacSpace point's f has KP ≥ 2·√(KI·KD) (the eq. 23 bound) and maps back onto itself."""
+    dac = DacSpace(_inertia())
+    x = {}
+    for d, a in zip(dac.dims, u, strict=True):
+        lo, hi = np.log(d.low), np.log(d.high)
+        x[d.name] = float(np.exp(lo + (a + 1) / 2 * (hi - lo)))
+    v = dac.params(x)
+    kp, ki, kd = DacGains.from_mapping({k.removeprefix("dac."): a for k, a in v.items()}).equivalent_pid()
+    assert np.all(kp >= 2 * np.sqrt(ki * kd) * (1 - 1e-12))
+    back = dac.params(dac.from_values(v))
+    for k in v:
+        np.testing.assert_allclose(back[k], v[k], rtol=1e-7, err_msg=k)
+
+
+def test_the_dac_with_its_adaptation_off_runs_the_tuned_pid(tmp_path) -> None:  # noqa: ANN001
+    """DacSpace from the shipped tuned PID, rates 0: the DAC's episode is the PID's, up to the discretisation.
+
+    f = δ∫r + ρr is eq. 23's PID in continuous time; in discrete time δ·p3·∫ė (trapezoid of the measured ė) is
+    not δ·p3·Δe, which moves the worst error by a few percent (0.105° vs 0.109° here), not more.
+    """
+    from baxter_dac.assembly import ADAPTATION_RATES
+
+    scen = [str(_short_scenario(tmp_path))]
+    pid_vals = P.read_param_file(config_dir() / "pid_tuned_100hz.yaml")
+    dac = Evaluator(TuneConfig("dac", scen, {}, 0))
+    pid = Evaluator(TuneConfig("pid", scen, {}, 0))
+    v = dac.space.params(dac.space.from_values(pid_vals))
+    v.update({n: [0.0] * 7 for n in ADAPTATION_RATES})
+    a, b = dac.episode(0, v), pid.episode(0, {k: pid_vals[k] for k in ("pid.kp", "pid.ki", "pid.kd")})
+    assert abs(a["err_deg"] - b["err_deg"]) < 0.1 * b["err_deg"] and b["err_deg"] < 2.0
+
+
+def test_the_dac_warm_starts_from_the_tuned_pid_by_default() -> None:
+    """The DAC's default warm start is the rate's shipped tuned PID; a baseline's its own file; the tied space none."""
+    from baxter_dac.tune import default_warm_start
+
+    assert Path(default_warm_start("dac", 100.0)).name == "pid_tuned_100hz.yaml"
+    assert Path(default_warm_start("ctc", 100.0)).name == "ctc_tuned_100hz.yaml"
+    assert Path(default_warm_start("pid", 1000.0)).name in ("pid_tuned_1khz.yaml", "pid_tuned_100hz.yaml")
+
+
+def test_robustness_checks_of_a_training_set() -> None:
+    """Delay 3 ms, noise ×2 of the set's largest, gains ×1.5/×0.67, amplitude ×1.3; states at 100 Hz only ≥ 500 Hz."""
+    from baxter_dac.tune import robustness_checks
+
+    s100 = [Scenario.load("tune_train_wide_2kg.yaml"), Scenario.load("tune_train_wide_noise.yaml")]
+    names = [c.name for c in robustness_checks(s100)]
+    assert names == ["delay_3ms", "noise_x2", "gains_x1.5", "gains_x0.67", "amplitude_x1.3"]
+    noise = dict(robustness_checks(s100)[1].extra)
+    assert noise["noise.q_std_rad"] == 2 * float(s100[1]["noise.q_std_rad"]) > 0
+    s1k = [Scenario.load("tune_train_1khz_wide_2kg_noise.yaml")]
+    checks = {c.name: c for c in robustness_checks(s1k)}
+    assert dict(checks["states_100hz"].extra) == {"state_rate_hz": 100.0}
+    assert dict(checks["delay_3ms"].extra) == {"command_delay_s": 0.003}
+
+
+def test_a_screened_trial_is_not_infeasible_and_the_study_stops_when_converged(tmp_path) -> None:  # noqa: ANN001
+    """A trial worse than the incumbent is 'screened' (no robustness run), never counted infeasible; patience stops."""
+    from baxter_dac.tune import Converged, best_trial, history, trial_status
+
+    cfg = TuneConfig("pid", [str(_short_scenario(tmp_path))], {}, 0)
+    ev = Evaluator(cfg)
+    study = optuna.create_study()
+    good = PidSpace(ev.space.inertia).from_values(P.read_param_file(config_dir() / "pid_tuned_100hz.yaml"))
+    study.enqueue_trial(good)
+    study.enqueue_trial({**good, **{f"omega_n_{g}": 0.6 * good[f"omega_n_{g}"] for g in _G}})  # soft: larger error
+    study.enqueue_trial(good)
+    study.enqueue_trial(good)
+    study.optimize(_objective(ev), n_trials=10, callbacks=[Converged(2, 0.01)])
+    first, soft = study.trials[0], study.trials[1]
+    assert trial_status(first) == "feasible" and first.user_attrs["robustness"]
+    assert trial_status(soft) == "screened" and "robustness" not in soft.user_attrs
+    best, feasible = best_trial(study)
+    assert best.number == 0 and feasible  # trial 2 ties it: the first wins
+    finished = [t for t in study.trials if t.state != optuna.trial.TrialState.WAITING]
+    assert len(finished) == 3  # two finished trials without a 1 % better one after trial 0: stopped
+    assert history(study)[0] == [0, first.user_attrs["objective"]]
