@@ -541,8 +541,9 @@ def robustness_checks(scenarios: Sequence[Scenario]) -> tuple[Check, ...]:
     return tuple(checks)
 
 
-def run_checks(ev: Evaluator, values: dict[str, object]) -> tuple[dict[str, float | None], dict[str, list]]:
-    """Run the robustness checks of ``ev`` on gains ``values``, stopping at the first violation.
+def run_checks(ev: Evaluator, values: dict[str, object],
+               stop_early: bool = True) -> tuple[dict[str, float | None], dict[str, list]]:
+    """Run the robustness checks of ``ev`` on gains ``values``, stopping at the first violation (``stop_early``).
 
     Returns:
         (constraint value per check: worst max|e| − :data:`ROBUST_BOUND_DEG` (1e3 if diverged; the amplitude
@@ -564,11 +565,11 @@ def run_checks(ev: Evaluator, values: dict[str, object]) -> tuple[dict[str, floa
                 ep = ev.episode(i, gains, extra)
                 eps.append(ep)
                 worst = max(worst, 1e3 if ep["diverged"] else min(ep["err_deg"], 1e3))
-                if worst > ROBUST_BOUND_DEG:
+                if worst > ROBUST_BOUND_DEG and stop_early:
                     break  # violated: the rest cannot undo it
             episodes[c.name] = eps
             values_c[c.name] = worst - ROBUST_BOUND_DEG
-        if values_c[c.name] > 0:
+        if values_c[c.name] > 0 and stop_early:
             break
     return values_c, episodes
 

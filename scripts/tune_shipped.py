@@ -58,6 +58,36 @@ def _ship(controller: str, rate: float, runs: list[dict]) -> dict:
             "feasible": best["feasible"]}
 
 
+def plot(summary: dict, path: Path) -> None:
+    """Best feasible objective vs trials, one line per seed, one panel per controller."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ctrls = list(summary["controllers"])
+    fig, axes = plt.subplots(1, len(ctrls), figsize=(3.2 * len(ctrls), 2.8), sharey=True, squeeze=False)
+    for ax, c in zip(axes[0], ctrls, strict=True):
+        for r in summary["controllers"][c]["runs"]:
+            h = r["history"]
+            if not h:
+                continue
+            xs = [t for t, _ in h] + [r["n_trials_total"]]
+            ys = [v for _, v in h] + [h[-1][1]]
+            ax.step(xs, ys, where="post", label=f"seed {r['seed']}")
+        ax.set_title(c)
+        ax.set_xlabel("trial")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("best feasible objective [°]")
+    fig.suptitle(f"baxter-dac tune at {summary['rate_hz']:g} Hz: CMA-ES, {summary['rule']['seeds']} seeds, "
+                 f"patience {summary['rule']['patience']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the studies of ``--controllers`` at ``--rate``; ship the best gains; write the summary."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -68,7 +98,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--patience", type=int, default=250)
     ap.add_argument("--parallel", type=int, default=2, help="studies run at once (default 2)")
     ap.add_argument("--out", default="runs/tune-shipped")
+    ap.add_argument("--figure", help="best-vs-trials figure (default OUT/convergence-<rate>hz.png)")
+    ap.add_argument("--plot-only", action="store_true", help="only draw the figure of OUT's summary")
     args = ap.parse_args(argv)
+    if args.plot_only:
+        summary = json.loads((Path(args.out) / f"summary-{args.rate:g}hz.json").read_text())
+        fig = Path(args.figure) if args.figure else Path(args.out) / f"convergence-{args.rate:g}hz.png"
+        plot(summary, fig)
+        print(f"wrote {fig}")
+        return 0
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     summary: dict = {"rate_hz": args.rate, "rule": {"seeds": args.seeds, "max_trials": args.trials,
                                                     "patience": args.patience, "tolerance": 0.01,
@@ -89,7 +127,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"dac: {summary['controllers']['dac']['best_value']:.4f}°", flush=True)
     path = Path(args.out) / f"summary-{args.rate:g}hz.json"
     path.write_text(json.dumps(summary, indent=2))
-    print(f"wrote {path}")
+    fig = Path(args.figure) if args.figure else Path(args.out) / f"convergence-{args.rate:g}hz.png"
+    plot(summary, fig)
+    print(f"wrote {path}, {fig}")
     return 0
 
 
