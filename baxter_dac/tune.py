@@ -172,6 +172,22 @@ class SearchSpace:
             raise ConfigError(f"--warm-start: expected 7 positive values, got {arr.tolist()}")
         return {g: float(np.exp(np.mean(np.log(arr[list(idx)])))) for g, idx in GROUPS.items()}
 
+    def pid_point(self, prefix: str, values: dict[str, object], inertia: np.ndarray) -> dict[str, float]:
+        """Per group ωn = √(Kp/J), ζ = Kd/(2√(Kp·J)), T_i = Kp/Ki of the ``{prefix}.kp/ki/kd`` in ``values``.
+
+        Raises:
+            ConfigError: if ``values`` lack one of the three gains.
+
+        """
+        if not all(f"{prefix}.{n}" in values for n in ("kp", "ki", "kd")):
+            raise ConfigError(f"--warm-start: expected a {prefix.upper()} gains file ({prefix}.kp, {prefix}.ki, "
+                              f"{prefix}.kd)")
+        kp, ki, kd = (np.asarray(values[f"{prefix}.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
+        x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp / inertia)).items()}
+        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp * inertia))).items()})
+        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
+        return x
+
     def describe(self) -> dict[str, list]:
         """The search space for tune.json: name -> [low, high, "log"|"linear"]."""
         return {d.name: [d.low, d.high, "log" if d.log else "linear"] for d in self.dims}
@@ -232,12 +248,12 @@ class DacSpace(SearchSpace):
             "lambda2")})
 
     def _pid_point(self, kp: np.ndarray, ki: np.ndarray, kd: np.ndarray) -> dict[str, float]:
-        w = self.group_mean(np.sqrt(np.asarray(kp) / self.inertia))
-        zeta = self.group_mean(np.asarray(kd) / (2 * np.sqrt(np.asarray(kp) * self.inertia)))
-        ti = self.group_mean(np.asarray(kp) / np.asarray(ki))
+        p = self.pid_point("pid", {"pid.kp": kp, "pid.ki": ki, "pid.kd": kd}, self.inertia)
+        w, zeta = ({g: p[f"{n}_{g}"] for g in GROUPS} for n in ("omega_n", "zeta"))
         x: dict[str, float] = {}
         for g in GROUPS:
-            a = max(ti[g] * w[g] / (2 * zeta[g]), 4.0)  # (1+u)²/u; below 4 no eq. 23 PID exists: the nearest, u = 1
+            # a = (1+u)²/u; below 4 no eq. 23 PID exists: the nearest one, u = 1
+            a = max(p[f"ti_{g}"] * w[g] / (2 * zeta[g]), 4.0)
             disc = math.sqrt(max(a * a - 4 * a, 0.0))
             roots = [((a - 2) + disc) / 2, ((a - 2) - disc) / 2]
             # of the two roots the one whose p3/p2 is nearer Table 2's 0.3 (both give the same f)
@@ -347,13 +363,7 @@ class PidSpace(SearchSpace):
             ConfigError: if ``values`` lack the PID gains.
 
         """
-        if not all(f"pid.{n}" in values for n in ("kp", "ki", "kd")):
-            raise ConfigError("--warm-start: expected a PID gains file (pid.kp, pid.ki, pid.kd)")
-        kp, ki, kd = (np.asarray(values[f"pid.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
-        x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp / self.inertia)).items()}
-        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp * self.inertia))).items()})
-        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
-        return self.clip(x)
+        return self.clip(self.pid_point("pid", values, self.inertia))
 
     def start_point(self) -> dict[str, float]:
         """ωn = 20 rad/s, ζ = 0.7, T_i = 0.3 s in every group."""
@@ -385,13 +395,7 @@ class CtcSpace(SearchSpace):
             ConfigError: if ``values`` lack the CTC gains.
 
         """
-        if not all(f"ctc.{n}" in values for n in ("kp", "ki", "kd")):
-            raise ConfigError("--warm-start: expected a CTC gains file (ctc.kp, ctc.ki, ctc.kd)")
-        kp, ki, kd = (np.asarray(values[f"ctc.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
-        x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp)).items()}
-        x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp))).items()})
-        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
-        return self.clip(x)
+        return self.clip(self.pid_point("ctc", values, np.ones(N_JOINTS)))
 
     def start_point(self) -> dict[str, float]:
         """The module defaults (ωn = 20 rad/s, ζ = 1) with T_i = 1 s."""

@@ -75,11 +75,14 @@ def plot(summary: dict, path: Path) -> None:
             xs = [t for t, _ in h] + [r["n_trials_total"]]
             ys = [v for _, v in h] + [h[-1][1]]
             ax.step(xs, ys, where="post", label=f"seed {r['seed']}")
+        if not any(r["history"] for r in summary["controllers"][c]["runs"]):
+            ax.text(0.5, 0.5, "no feasible trial\nin any seed", ha="center", va="center", transform=ax.transAxes)
         ax.set_title(c)
         ax.set_xlabel("trial")
         ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     axes[0][0].set_ylabel("best feasible objective [°]")
     fig.suptitle(f"baxter-dac tune at {summary['rate_hz']:g} Hz: CMA-ES, {summary['rule']['seeds']} seeds, "
                  f"patience {summary['rule']['patience']}", fontsize=9)
