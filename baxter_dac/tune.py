@@ -193,6 +193,19 @@ class SearchSpace:
         return {d.name: [d.low, d.high, "log" if d.log else "linear"] for d in self.dims}
 
 
+#: The DAC's adaptation rates and the weight each one's ratio sets (β1 = ratio·α1, ...).
+_DAC_RATE_WEIGHT = {"alpha1": "beta1", "alpha2": "beta2", "gamma1": "lambda1", "gamma2": "lambda2"}
+
+
+def _with_weights_and_initials(out: dict[str, object], x: dict[str, float]) -> dict[str, object]:
+    """``out`` (``dac.*`` with the rates) plus β1, β2, λ1, λ2 from the tied ratios of ``x`` and zero initial values."""
+    for rate, weight in _DAC_RATE_WEIGHT.items():
+        out[f"dac.{weight}"] = [v * x[f"ratio_{weight}"] for v in out[f"dac.{rate}"]]
+    for n in ("f0", "k1_0", "k2_0", "z1_0", "z2_0"):
+        out[f"dac.{n}"] = [0.0] * 7
+    return out
+
+
 class DacSpace(SearchSpace):
     """DAC (eq. 5, 22) with its f written as the PID of eq. 23, per joint group (the default, ``--space pid23``).
 
@@ -215,7 +228,7 @@ class DacSpace(SearchSpace):
         Dim("ratio_beta1", 1e-4, 10.0), Dim("ratio_beta2", 1e-4, 10.0),
         Dim("ratio_lambda1", 1e-4, 10.0), Dim("ratio_lambda2", 1e-4, 10.0),
     )
-    _RATE = {"alpha1": "beta1", "alpha2": "beta2", "gamma1": "lambda1", "gamma2": "lambda2"}
+    _RATE = _DAC_RATE_WEIGHT
 
     def params(self, x: dict[str, float]) -> dict[str, object]:
         """``dac.*`` of ``x`` (initial values 0, Sec. 4 step 1)."""
@@ -231,11 +244,7 @@ class DacSpace(SearchSpace):
                                   "dac.rho": (kd / p3).tolist()}
         for n in ("alpha1", "alpha2", "gamma1", "gamma2"):
             out[f"dac.{n}"] = per_joint(n).tolist()
-        for rate, weight in self._RATE.items():
-            out[f"dac.{weight}"] = [v * x[f"ratio_{weight}"] for v in out[f"dac.{rate}"]]
-        for n in ("f0", "k1_0", "k2_0", "z1_0", "z2_0"):
-            out[f"dac.{n}"] = [0.0] * 7
-        return out
+        return _with_weights_and_initials(out, x)
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """Every adaptation rate and δ, ρ times ``factor`` (p2, p3 kept), as ``DacGains.scaled``: f's PID ×factor."""
@@ -310,18 +319,14 @@ class DacTiedSpace(SearchSpace):
         Dim("ratio_beta1", 0.005, 3.0), Dim("ratio_beta2", 0.005, 3.0),
         Dim("ratio_lambda1", 0.005, 3.0), Dim("ratio_lambda2", 0.005, 3.0),
     )
-    _RATE = {"alpha1": "beta1", "alpha2": "beta2", "gamma1": "lambda1", "gamma2": "lambda2"}
+    _RATE = _DAC_RATE_WEIGHT
 
     def params(self, x: dict[str, float]) -> dict[str, object]:
         """``dac.*`` of ``x`` (initial values 0, Sec. 4 step 1)."""
         out: dict[str, object] = {"dac.p2": [x["p2"]] * 7, "dac.p3": [x["p3"]] * 7}
         for n in ("delta", "rho", "alpha1", "alpha2", "gamma1", "gamma2"):
             out[f"dac.{n}"] = _expand({g: x[f"{n}_{g}"] for g in GROUPS})
-        for rate, weight in self._RATE.items():
-            out[f"dac.{weight}"] = [v * x[f"ratio_{weight}"] for v in out[f"dac.{rate}"]]
-        for n in ("f0", "k1_0", "k2_0", "z1_0", "z2_0"):
-            out[f"dac.{n}"] = [0.0] * 7
-        return out
+        return _with_weights_and_initials(out, x)
 
     def scaled(self, values: dict[str, object], factor: float) -> dict[str, object]:
         """Every adaptation rate and δ, ρ times ``factor`` (p2, p3 kept), as ``DacGains.scaled``."""
