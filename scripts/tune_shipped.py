@@ -4,8 +4,9 @@
 The rule, the same for every controller at a rate: ``--seeds`` independent CMA-ES studies (``--jobs 1``
 each, so each is deterministic for its seed), each of at most ``--trials`` trials, stopped earlier after
 ``--patience`` finished trials without a 1 % better feasible one. The best feasible trial over the seeds
-becomes ``config/<controller>_tuned_<rate>.yaml``. The PID runs first: the DAC's studies start from its
-result (the paper's Sec. 4 step 2, ``baxter-dac tune --warm-start``'s default).
+becomes ``config/<controller>_tuned_<rate>.yaml``. Every study's warm start is fixed when the script starts
+(copied into OUT/warm-starts-<rate>hz/): a baseline starts from its shipped file (at 1 kHz the 100 Hz one when no
+1 kHz file ships), the DAC from the PID this run ships (the paper's Sec. 4 step 2), so resuming never moves it.
 
     .venv/bin/python scripts/tune_shipped.py --rate 100 --out runs/tune-shipped
     .venv/bin/python scripts/tune_shipped.py --rate 1000 --trials 400 --seeds 2 --out runs/tune-shipped
@@ -26,15 +27,18 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from baxter_dac.tune import default_warm_start
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _tune(controller: str, rate: float, seed: int, args: argparse.Namespace) -> dict:
+def _tune(controller: str, rate: float, seed: int, args: argparse.Namespace, warm: Path) -> dict:
     tag = f"{controller}-{rate:g}hz-seed{seed}"
     out = Path(args.out) / tag
     cmd = [str(Path(sys.executable).parent / "baxter-dac"), "tune", "--controller", controller, "--rate", f"{rate:g}",
            "--trials", str(args.trials), "--patience", str(args.patience), "--seed", str(seed),
-           "--jobs", "1", "--out", str(out), "--study", tag, "--no-progress", "--no-figures"]
+           "--jobs", "1", "--out", str(out), "--study", tag, "--no-progress", "--no-figures",
+           "--warm-start", str(warm)]
     log = out.with_suffix(".log")
     out.parent.mkdir(parents=True, exist_ok=True)
     with log.open("w") as f:
@@ -56,6 +60,26 @@ def _ship(controller: str, rate: float, runs: list[dict]) -> dict:
     shutil.copyfile(Path(best["dir"]) / "gains.yaml", dst)
     return {"shipped": str(dst.relative_to(ROOT)), "seed": best["seed"], "best_value": best["best_value"],
             "feasible": best["feasible"]}
+
+
+def table(summary: dict) -> str:
+    """Markdown: per controller and seed the best feasible objective, its trial, the trials run, the statuses.
+
+    The shipped seed's best is in bold.
+    """
+    lines = ["| controller | seed | best feasible objective [°] | found at trial | trials (stopped by patience) | "
+             "statuses (feasible / infeasible / screened / diverged / not checked) |", "|---|---|---|---|---|---|"]
+    for c, v in summary["controllers"].items():
+        for r in v["runs"]:
+            st = r["trial_status"]
+            counts = " / ".join(str(st.get(k, 0)) for k in ("feasible", "infeasible", "screened", "diverged",
+                                                            "not_checked"))
+            best = (f"{r['best_value']:.4f}" if r["feasible"] else f"none ({r['best_value']:.4f} infeasible)")
+            if r["seed"] == v["seed"]:
+                best = f"**{best}**"
+            at = r["history"][-1][0] if r["history"] else "—"
+            lines.append(f"| {c} | {r['seed']} | {best} | {at} | {r['n_trials_total']} | {counts} |")
+    return "\n".join(lines)
 
 
 def plot(summary: dict, path: Path) -> None:
@@ -108,6 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         summary = json.loads((Path(args.out) / f"summary-{args.rate:g}hz.json").read_text())
         fig = Path(args.figure) if args.figure else Path(args.out) / f"convergence-{args.rate:g}hz.png"
         plot(summary, fig)
+        print(table(summary))
         print(f"wrote {fig}")
         return 0
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -115,17 +140,41 @@ def main(argv: list[str] | None = None) -> int:
                                                     "patience": args.patience, "tolerance": 0.01,
                                                     "sampler": "cmaes", "jobs_per_study": 1}, "controllers": {}}
     order = [c for c in args.controllers if c != "dac"] + (["dac"] if "dac" in args.controllers else [])
+    # every study's warm start fixed before anything is shipped (a resumed study keeps its first trial): a baseline
+    # its shipped file as it is now, copied into OUT; the DAC the PID this run ships (Sec. 4 step 2)
+    warm_dir = Path(args.out) / f"warm-starts-{args.rate:g}hz"
+    warm_dir.mkdir(parents=True, exist_ok=True)
+    warm: dict[str, Path] = {}
+    for c in order:
+        if c == "dac":
+            continue
+        dst = warm_dir / f"{c}.yaml"
+        if not dst.exists():
+            src = default_warm_start(c, args.rate)
+            if src is None:
+                raise SystemExit(f"{c}: no shipped gains file to start from")
+            shutil.copyfile(src, dst)
+        warm[c] = dst
+    summary["warm_starts"] = {c: str(p) for c, p in warm.items()}
     with ThreadPoolExecutor(args.parallel) as pool:
         # the DAC after the PID (its warm start); the others in any order
         first = [c for c in order if c != "dac"]
-        futs = {c: [pool.submit(_tune, c, args.rate, s, args) for s in range(args.seeds)] for c in first}
+        futs = {c: [pool.submit(_tune, c, args.rate, s, args, warm[c]) for s in range(args.seeds)] for c in first}
         for c in first:
             runs = [f.result() for f in futs[c]]
             summary["controllers"][c] = {"runs": runs, **_ship(c, args.rate, runs)}
             print(f"{c}: {summary['controllers'][c]['best_value']:.4f}° (seed {summary['controllers'][c]['seed']})",
                   flush=True)
         if "dac" in order:
-            runs = [f.result() for f in [pool.submit(_tune, "dac", args.rate, s, args) for s in range(args.seeds)]]
+            dst = warm_dir / "dac.yaml"
+            if not dst.exists():
+                src = default_warm_start("dac", args.rate)
+                if src is None:
+                    raise SystemExit("dac: no tuned PID to start from (tune the PID first)")
+                shutil.copyfile(src, dst)
+            summary["warm_starts"]["dac"] = str(dst)
+            runs = [f.result() for f in [pool.submit(_tune, "dac", args.rate, s, args, dst)
+                                         for s in range(args.seeds)]]
             summary["controllers"]["dac"] = {"runs": runs, **_ship("dac", args.rate, runs)}
             print(f"dac: {summary['controllers']['dac']['best_value']:.4f}°", flush=True)
     path = Path(args.out) / f"summary-{args.rate:g}hz.json"

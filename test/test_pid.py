@@ -7,7 +7,7 @@ import pytest
 
 from baxter_dac.controllers import PidController, PidGains
 from baxter_dac.controllers.dac import TABLE2
-from baxter_model.errors import ConfigError
+from baxter_model.errors import ConfigError, ShapeError
 
 
 def test_eq23_gains() -> None:
@@ -65,3 +65,69 @@ def test_lowered_torque_limits_clamp_both_signs() -> None:
     ctrl.set_torque_limits(low)
     tau = ctrl.step(np.zeros(7), np.zeros(7), np.full(7, -1.0), np.zeros(7), np.zeros(7), 0.01)
     np.testing.assert_allclose(tau, -low)
+
+
+def test_from_dac_keeps_the_feed_forward_and_names_it_in_errors() -> None:
+    """from_dac passes k_ff through (scalar or per joint) and a k_ff of the wrong length is refused by name."""
+    assert np.all(PidGains.from_dac(TABLE2, k_ff=0.5).k_ff == 0.5)
+    np.testing.assert_array_equal(PidGains.from_dac(TABLE2, k_ff=list(range(7))).k_ff, np.arange(7.0))
+    assert np.all(PidGains.from_dac(TABLE2).k_ff == 0.0)
+    with pytest.raises(ShapeError, match=r"^k_ff: expected 7 values \(one per joint\) or a scalar, got 3$"):
+        PidGains.from_dac(TABLE2, k_ff=[1, 2, 3])
+
+
+def test_signals_before_and_after_a_step() -> None:
+    """signals(): e, ed, i_term, each a (7,) copy, zero after reset and the last step's values after one."""
+    c = PidController(PidGains(kp=np.ones(7), ki=np.full(7, 2.0), kd=np.ones(7)), anti_windup="none")
+    s = c.signals()
+    assert set(s) == {"e", "ed", "i_term"} and all(v.shape == (7,) and not v.any() for v in s.values())
+    c.step(np.zeros(7), np.zeros(7), np.full(7, 0.1), np.full(7, 0.2), np.zeros(7), 0.01)
+    c.step(np.zeros(7), np.zeros(7), np.full(7, 0.3), np.full(7, 0.4), np.zeros(7), 0.01)
+    s = c.signals()
+    np.testing.assert_allclose(s["e"], 0.3)
+    np.testing.assert_allclose(s["ed"], 0.4)
+    np.testing.assert_allclose(s["i_term"], 2.0 * 0.01 * (0.1 + 0.3) / 2)
+    s["e"][:] = 9.0
+    np.testing.assert_allclose(c.signals()["e"], 0.3)  # a copy
+    c.reset()
+    assert not any(v.any() for v in c.signals().values())
+
+
+def test_an_output_exactly_at_the_limit_is_not_saturated_and_keeps_integrating() -> None:
+    """|u| == limit is not beyond it: not flagged saturated, the integral advances; just above it is frozen."""
+    lim = np.full(7, 2.0)
+    g = PidGains(kp=np.full(7, 10.0), ki=np.full(7, 1e-9), kd=np.zeros(7))
+    at = PidController(g, torque_limits=lim)
+    e = np.full(7, 0.2)  # kp·e = 2.0 exactly (ki·∫e = 0 on the first step)
+    tau = at.step(np.zeros(7), np.zeros(7), e, np.zeros(7), np.zeros(7), 0.01)
+    np.testing.assert_array_equal(tau, lim)
+    assert not at.saturated.any()
+    over = PidController(g, torque_limits=lim)
+    over.step(np.zeros(7), np.zeros(7), np.nextafter(e, 1.0), np.zeros(7), np.zeros(7), 0.01)
+    assert over.saturated.all()
+
+
+def test_conditional_integration_freezes_only_the_saturated_joints() -> None:
+    """One joint beyond its limit: its integral is frozen and it is flagged; the others keep kp·e + ki·∫e exactly."""
+    g = PidGains(kp=np.full(7, 1.0), ki=np.full(7, 100.0), kd=np.zeros(7))
+    c = PidController(g, torque_limits=np.full(7, 5.0))
+    e = np.full(7, 0.1)
+    e[2] = 10.0  # kp·e alone is 10 N·m > 5
+    dt = 0.01
+    for _ in range(3):
+        tau = c.step(np.zeros(7), np.zeros(7), e, np.zeros(7), np.zeros(7), dt)
+    free = np.arange(7) != 2
+    integral = 2 * dt * 0.1  # two trapezoids of a constant error
+    np.testing.assert_allclose(tau[free], 1.0 * 0.1 + 100.0 * integral, rtol=1e-12)
+    assert tau[2] == 5.0
+    np.testing.assert_array_equal(c.saturated, ~free)
+    assert c.i_term[2] == 0.0  # frozen at its start
+
+
+def test_a_wrong_gains_object_is_refused_by_type_name() -> None:
+    """set_gains and the constructor name the type they got instead of PidGains."""
+    c = PidController(PidGains.from_dac(TABLE2))
+    with pytest.raises(ConfigError, match=r"^gains: expected PidGains, got dict$"):
+        c.set_gains({"kp": 1.0})
+    with pytest.raises(ConfigError, match=r"^gains: expected PidGains, got DacGains$"):
+        PidController(TABLE2)

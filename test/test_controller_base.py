@@ -1,0 +1,61 @@
+"""baxter_dac.controllers.base: the period check and the run-time torque clamp, each on both sides of its edge."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from baxter_dac.controllers import PidController, PidGains
+from baxter_dac.controllers.base import check_dt
+from baxter_dac.controllers.dac import TABLE2
+from baxter_model.errors import BaxterDacError, ConfigError
+
+
+@pytest.mark.parametrize("dt", [1e-9, 0.001, 0.01, 1.0, 2.5, 1e6])
+def test_a_finite_positive_period_is_accepted_as_it_is(dt: float) -> None:
+    """check_dt returns every finite dt > 0 unchanged, as a float (above 1 s too: no ceiling here)."""
+    out = check_dt(dt)
+    assert out == dt and type(out) is float
+    assert check_dt(np.float32(0.5)) == 0.5 and check_dt("0.25") == 0.25
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.0, -1e-12, -1.0, math.inf, -math.inf, math.nan])
+def test_a_zero_negative_or_non_finite_period_is_refused_with_its_value(dt: float) -> None:
+    """check_dt refuses 0, −0, anything < 0, ±inf and nan with 'dt: expected a finite period > 0 s, got <dt>'."""
+    with pytest.raises(ConfigError, match=r"^dt: expected a finite period > 0 s, got ") as err:
+        check_dt(dt)
+    assert str(err.value).endswith(str(float(dt)))
+
+
+@pytest.mark.parametrize("dt", [None, "soon", [0.01]])
+def test_a_period_that_is_no_number_is_refused_with_its_repr(dt: object) -> None:
+    """check_dt refuses values float() cannot take, naming them by repr."""
+    with pytest.raises(ConfigError, match=r"^dt: expected a finite period > 0 s, got ") as err:
+        check_dt(dt)
+    assert str(err.value).endswith(repr(dt))
+
+
+def test_torque_limits_just_above_zero_are_taken_and_zero_is_refused() -> None:
+    """set_torque_limits: 1e-12 N·m is a limit (outputs clamp to it); 0 or below on any joint is refused, limits kept."""
+    ctrl = PidController(PidGains.from_dac(TABLE2))
+    tiny = np.full(7, 1e-12)
+    ctrl.set_torque_limits(tiny)
+    tau = ctrl.step(np.zeros(7), np.zeros(7), np.full(7, 0.1), np.zeros(7), np.zeros(7), 0.01)
+    np.testing.assert_array_equal(np.abs(tau), tiny)
+    for bad in (0.0, -1.0):
+        limits = np.full(7, 5.0)
+        limits[3] = bad
+        with pytest.raises(ConfigError, match=r"^torque_limits: expected 7 positive values$"):
+            ctrl.set_torque_limits(limits)
+        np.testing.assert_array_equal(ctrl.torque_limits, tiny)
+
+
+def test_torque_limits_of_the_wrong_shape_are_refused_by_name() -> None:
+    """set_torque_limits names the field in a shape or finiteness error (6 values, a nan)."""
+    ctrl = PidController(PidGains.from_dac(TABLE2))
+    with pytest.raises(BaxterDacError, match=r"^torque_limits: expected shape \(7,\), got \(6,\)$"):
+        ctrl.set_torque_limits(np.ones(6))
+    with pytest.raises(BaxterDacError, match=r"^torque_limits: non-finite value at index \[2\]$"):
+        ctrl.set_torque_limits([1, 1, np.nan, 1, 1, 1, 1])
