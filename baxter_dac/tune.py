@@ -380,7 +380,7 @@ class CtcSpace(SearchSpace):
     """CTC with integral action (nominal model): per group ωn, ζ, T_i; Kp = ωn², Kd = 2ζωn, Ki = Kp/T_i."""
 
     controller = "ctc"
-    dims = (*_grouped("omega_n", 2.0, 80.0), *_grouped("zeta", 0.3, 3.0), *_grouped("ti", 0.02, 10.0))
+    dims = (*_grouped("omega_n", 2.0, 200.0), *_grouped("zeta", 0.3, 5.0), *_grouped("ti", 0.02, 10.0))
 
     def params(self, x: dict[str, float]) -> dict[str, object]:
         """``ctc.kp/kd/ki`` of ``x``."""
@@ -412,7 +412,7 @@ class TdeSpace(SearchSpace):
     """TDE: M̄ scale c (tied), per group ωn, ζ; K_P = ωn², K_D = 2ζωn. Margin: M̄ ×1.5 (all feedback ×1.5)."""
 
     controller = "tde"
-    dims = (Dim("mbar_scale", 0.02, 0.4), *_grouped("omega_n", 1.0, 40.0), *_grouped("zeta", 0.3, 3.0))
+    dims = (Dim("mbar_scale", 0.02, 0.4), *_grouped("omega_n", 1.0, 40.0), *_grouped("zeta", 0.3, 5.0))
 
     def params(self, x: dict[str, float]) -> dict[str, object]:
         """``tde.mbar_scale/kp/kd`` of ``x``."""
@@ -943,6 +943,25 @@ def write_figures(study: object, out: Path) -> list[Path]:
     return paths
 
 
+def at_bounds(space: SearchSpace, x: dict[str, float], share: float = 0.01) -> dict[str, str]:
+    """The dimensions of point ``x`` within ``share`` of their (log) range from a bound: name -> "low"/"high".
+
+    A tuned optimum on a bound says the space was too narrow there (or that the floor, e.g. an adaptation rate
+    at ~0, is the optimum).
+    """
+    out = {}
+    for d in space.dims:
+        if d.name not in x:
+            continue
+        lo, hi, v = (math.log(a) for a in (d.low, d.high, float(x[d.name]))) if d.log else (d.low, d.high,
+                                                                                              float(x[d.name]))
+        if v - lo <= share * (hi - lo):
+            out[d.name] = "low"
+        elif hi - v <= share * (hi - lo):
+            out[d.name] = "high"
+    return out
+
+
 def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: int, command: str,
               out: Path, figures: bool = True) -> dict:
     """Write DIR/gains.yaml, DIR/tune.json and the figures; returns the tune.json document."""
@@ -999,6 +1018,7 @@ def summarize(study: object, cfg: TuneConfig, storage: str, name: str, n_run: in
         "trial_states": {k: v for k, v in states.items() if v},
         "trial_status": statuses,
         "search_space": space.describe(),
+        "at_bounds": at_bounds(space, best.params),
         "tied": {"groups": {g: [JOINT_NAMES[i] for i in idx] for g, idx in GROUPS.items()}},
         "objective": {"sat_penalty_deg": SAT_PENALTY_DEG, "rough_penalty_deg": ROUGH_PENALTY_DEG,
                       "prune_error_deg": PRUNE_ERROR_DEG, "margin_gate_deg": MARGIN_GATE_DEG},

@@ -178,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
             summary["controllers"]["dac"] = {"runs": runs, **_ship("dac", args.rate, runs)}
             print(f"dac: {summary['controllers']['dac']['best_value']:.4f}°", flush=True)
     path = Path(args.out) / f"summary-{args.rate:g}hz.json"
+    if path.exists():  # a run of some controllers only: the others' entries are kept
+        old = json.loads(path.read_text())
+        summary["controllers"] = {**old.get("controllers", {}), **summary["controllers"]}
+        summary["warm_starts"] = {**old.get("warm_starts", {}), **summary["warm_starts"]}
     path.write_text(json.dumps(summary, indent=2))
     fig = Path(args.figure) if args.figure else Path(args.out) / f"convergence-{args.rate:g}hz.png"
     plot(summary, fig)

@@ -131,3 +131,29 @@ def test_a_wrong_gains_object_is_refused_by_type_name() -> None:
         c.set_gains({"kp": 1.0})
     with pytest.raises(ConfigError, match=r"^gains: expected PidGains, got DacGains$"):
         PidController(TABLE2)
+
+
+def test_from_dac_passes_the_integral_clamp_through() -> None:
+    """from_dac(i_clamp=…) is the clamp of the gains it returns (scalar or per joint); default: no clamp."""
+    assert np.all(PidGains.from_dac(TABLE2, i_clamp=3.0).i_clamp == 3.0)
+    assert np.all(np.isinf(PidGains.from_dac(TABLE2).i_clamp))
+
+
+@pytest.mark.parametrize("ki", [0.5, 1.0, 1.5])
+def test_the_integral_clamp_holds_for_small_integral_gains_too(ki: float) -> None:
+    """|ki·∫e| stops at i_clamp for ki ≤ 1 as for ki > 1 (the bound on ∫e is i_clamp/ki for every ki > 0)."""
+    g = PidGains(kp=np.zeros(7), ki=np.full(7, ki), kd=np.zeros(7), i_clamp=np.full(7, 0.2))
+    c = PidController(g, anti_windup="none")
+    for _ in range(200):
+        u = c.step(np.zeros(7), np.zeros(7), np.full(7, 1.0), np.zeros(7), np.zeros(7), 0.01)
+    np.testing.assert_allclose(u, 0.2, rtol=1e-12)
+
+
+def test_reset_leaves_boolean_unsaturated_flags_and_a_zero_integral_term() -> None:
+    """After reset: saturated is a (7,) bool array of False, i_term (7,) zeros, whatever the last step was."""
+    c = PidController(PidGains(kp=np.full(7, 1e3), ki=np.ones(7), kd=np.zeros(7)))
+    c.step(np.zeros(7), np.zeros(7), np.ones(7), np.zeros(7), np.zeros(7), 0.01)
+    assert c.saturated.all()
+    c.reset()
+    assert c.saturated.dtype == bool and c.saturated.shape == (7,) and not c.saturated.any()
+    assert c.i_term.shape == (7,) and not c.i_term.any()

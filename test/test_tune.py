@@ -447,3 +447,14 @@ def test_a_screened_trial_is_not_infeasible_and_the_study_stops_when_converged(t
     finished = [t for t in study.trials if t.state != optuna.trial.TrialState.WAITING]
     assert len(finished) == 3  # two finished trials without a 1 % better one after trial 0: stopped
     assert history(study)[0] == [0, first.user_attrs["objective"]]
+
+
+def test_at_bounds_names_the_dimensions_on_a_bound() -> None:
+    """at_bounds: a point on (or within 1 % of the log range of) a bound is named with its side; inside is not."""
+    from baxter_dac.tune import at_bounds
+
+    sp = PidSpace(np.ones(7))
+    x = sp.start_point()
+    assert at_bounds(sp, x) == {}
+    x.update(omega_n_elbow=120.0, zeta_wrist=0.2, ti_shoulder=0.01 * (5.0 / 0.01) ** 0.011)
+    assert at_bounds(sp, x) == {"omega_n_elbow": "high", "zeta_wrist": "low"}  # ti 1.1 % in: not on the bound
