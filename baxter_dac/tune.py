@@ -185,7 +185,8 @@ class SearchSpace:
         kp, ki, kd = (np.asarray(values[f"{prefix}.{n}"], dtype=float) for n in ("kp", "ki", "kd"))
         x = {f"omega_n_{g}": v for g, v in self.group_mean(np.sqrt(kp / inertia)).items()}
         x.update({f"zeta_{g}": v for g, v in self.group_mean(kd / (2 * np.sqrt(kp * inertia))).items()})
-        x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
+        with np.errstate(divide="ignore"):  # no integral action (Ki = 0): T_i = ∞, clipped to the space's bound
+            x.update({f"ti_{g}": v for g, v in self.group_mean(kp / ki).items()})
         return x
 
     def describe(self) -> dict[str, list]:
@@ -261,13 +262,15 @@ class DacSpace(SearchSpace):
         w, zeta = ({g: p[f"{n}_{g}"] for g in GROUPS} for n in ("omega_n", "zeta"))
         x: dict[str, float] = {}
         for g in GROUPS:
-            # a = (1+u)²/u; below 4 no eq. 23 PID exists: the nearest one, u = 1
+            # a = (1+u)²/u; below 4 no eq. 23 PID exists: the nearest one, u = 1; no integral (T_i = ∞): u → ∞
             a = max(p[f"ti_{g}"] * w[g] / (2 * zeta[g]), 4.0)
-            disc = math.sqrt(max(a * a - 4 * a, 0.0))
-            roots = [((a - 2) + disc) / 2, ((a - 2) - disc) / 2]
+            if math.isfinite(a):
+                big = ((a - 2) + math.sqrt(max(a * a - 4 * a, 0.0))) / 2
+                roots = [big, 1.0 / big]  # the roots of u² + (2 − a)·u + 1 = 0 multiply to 1
+            else:
+                roots = [math.inf]
             # of the two roots the one whose p3/p2 is nearer Table 2's 0.3 (both give the same f)
-            x[f"root_{g}"] = min((r for r in roots if r > 0), key=lambda r: abs(math.log(2 * zeta[g] / w[g]
-                                                                                         * (1 + r) / 0.3)))
+            x[f"root_{g}"] = min(roots, key=lambda r: abs(math.log(2 * zeta[g] / w[g] * (1 + r) / 0.3)))
             x[f"omega_n_{g}"], x[f"zeta_{g}"] = w[g], zeta[g]
         return x
 
@@ -286,10 +289,11 @@ class DacSpace(SearchSpace):
             for g, c in self.group_mean(p3 / p2).items():  # the root of this c (both roots give the same f)
                 x[f"root_{g}"] = max(c * x[f"omega_n_{g}"] / (2 * x[f"zeta_{g}"]) - 1.0, 1e-300)
             for rate, weight in self._RATE.items():
-                r = np.maximum(np.asarray(values.get(f"dac.{rate}", [0.0] * 7), dtype=float), 1e-300)
+                r = np.asarray(values.get(f"dac.{rate}", [0.0] * 7), dtype=float)
                 wgt = np.asarray(values.get(f"dac.{weight}", [0.0] * 7), dtype=float)
-                x.update({f"{rate}_{g}": v for g, v in self.group_mean(r).items()})
-                x[f"ratio_{weight}"] = float(np.exp(np.mean(np.log(np.maximum(wgt / r, 1e-300)))))
+                x.update({f"{rate}_{g}": v for g, v in self.group_mean(np.maximum(r, 1e-300)).items()})
+                both = (r > 0) & (wgt > 0)  # the ratio of the joints that have one (Table 2's 0.1 if none)
+                x[f"ratio_{weight}"] = float(np.exp(np.mean(np.log(wgt[both] / r[both])))) if both.any() else 0.1
             return self.clip(x)
         if all(f"pid.{n}" in values for n in ("kp", "ki", "kd")):
             x = self._pid_point(*(np.asarray(values[f"pid.{n}"], dtype=float) for n in ("kp", "ki", "kd")))
@@ -544,7 +548,9 @@ def robustness_checks(scenarios: Sequence[Scenario]) -> tuple[Check, ...]:
                                        ("noise.qd_std_rad_s", ROBUST_NOISE_FACTOR * qd_std)))]
     rate = float(scenarios[0]["control_rate_hz"])
     if rate >= STATE_RATE_FROM_HZ:
-        checks.append(Check("states_100hz", extra=(("state_rate_hz", ROBUST_STATE_RATE_HZ),)))
+        # 100 Hz, or the nearest rate below it that divides the control rate (750 Hz: 93.75 Hz)
+        state_rate = rate / math.ceil(rate / ROBUST_STATE_RATE_HZ - 1e-9)
+        checks.append(Check("states_100hz", extra=(("state_rate_hz", state_rate),)))
     checks += [Check("gains_x1.5", factor=MARGIN_FACTOR), Check("gains_x0.67", factor=LOW_FACTOR),
                Check("amplitude_x1.3", extra=(("trajectory.amplitude", AMPLITUDE_FACTOR),), amplitude_only=True)]
     return tuple(checks)
@@ -627,7 +633,8 @@ def _objective(ev: Evaluator) -> Callable:
             if ep["diverged"] or ep["err_deg"] > PRUNE_ERROR_DEG:
                 trial.set_user_attr("status", "diverged")
                 trial.set_user_attr("pruned_by", "divergence")
-                trial.report(DIVERGED_VALUE_DEG + 10.0 * (n - i - 1), n)  # the sampler's value (CMA-ES, TPE)
+                # the sampler's value (CMA-ES: the last step's; TPE: ranked by the step reached, then the value)
+                trial.report(DIVERGED_VALUE_DEG + 10.0 * (n - i - 1), i)
                 raise optuna.TrialPruned(f"diverged on {ep['scenario']}")
             worst = max(worst, ev.penalty(ep))
             trial.report(worst, i)
@@ -764,6 +771,18 @@ def open_study(storage: str, name: str, seed: int, space: SearchSpace,  # noqa: 
     study = optuna.create_study(storage=storage_for(storage), study_name=name, direction="minimize",
                                 sampler=make_sampler(cfg, seed, x0), pruner=optuna.pruners.NopPruner(),
                                 load_if_exists=True)
+    key = {"controller": space.controller, "space": space.name, "dims": [d.name for d in space.dims]}
+    have = study.user_attrs.get("search_space")
+    if have is None:
+        names = {n for t in study.get_trials(deepcopy=False) for n in t.params}
+        if names and not names <= set(key["dims"]):
+            raise ConfigError(f"--study {name!r}: its trials are of another search space than {space.controller}'s "
+                              f"{space.name!r} (parameters {sorted(names - set(key['dims']))[:3]}…): use another "
+                              "--study or --out")
+        study.set_user_attr("search_space", key)
+    elif have != key:
+        raise ConfigError(f"--study {name!r}: made with {have.get('controller')}'s space {have.get('space')!r}, not "
+                          f"{space.controller}'s {space.name!r}: use another --study or --out")
     study.enqueue_trial(x0, skip_if_exists=True)
     return study
 
@@ -868,7 +887,10 @@ def run_study(cfg: TuneConfig, storage: str, name: str, n_trials: int, jobs: int
             bar.set_postfix_str(f"best {best.value:.3f}°{'' if ok else ' (infeasible)'}")
         bar.refresh()
 
-    if jobs <= 1:
+    if cfg.patience > 0 and trials_since_improvement(study, cfg.tolerance) >= cfg.patience:
+        print(f"tune: study {name!r} has converged already ({cfg.patience} trials without a better feasible one); "
+              "no trial run", file=sys.stderr)
+    elif jobs <= 1:
         study.optimize(_objective(ev), n_trials=n_trials, gc_after_trial=False,
                        callbacks=[show, Converged(cfg.patience, cfg.tolerance)])
     else:

@@ -38,8 +38,10 @@ def test_the_margin_variant_is_dacgains_scaled() -> None:
     scen = Scenario.load("bench_nominal.yaml")
     tuned = variant_scenario("dac_tuned", scen).dac_gains().scaled(1.5)
     ctrl = make_controller("dac_tuned_x1.5", scen)
-    for n in ("p2", "p3", "delta", "rho", "alpha1", "beta1", "gamma2", "lambda2"):
-        np.testing.assert_array_equal(getattr(ctrl.gains, n), getattr(tuned, n))
+    from baxter_dac.controllers.dac import GAIN_NAMES, INITIAL_NAMES, ROBUST_NAMES
+
+    for n in GAIN_NAMES + INITIAL_NAMES + ROBUST_NAMES:
+        np.testing.assert_array_equal(getattr(ctrl.gains, n), getattr(tuned, n), err_msg=n)
 
 
 def test_adaptation_off_zeroes_the_rates_and_keeps_f() -> None:

@@ -458,3 +458,50 @@ def test_at_bounds_names_the_dimensions_on_a_bound() -> None:
     assert at_bounds(sp, x) == {}
     x.update(omega_n_elbow=120.0, zeta_wrist=0.2, ti_shoulder=0.01 * (5.0 / 0.01) ** 0.011)
     assert at_bounds(sp, x) == {"omega_n_elbow": "high", "zeta_wrist": "low"}  # ti 1.1 % in: not on the bound
+
+
+def test_warm_starts_from_gains_with_zeros_map_to_the_nearest_point() -> None:
+    """A PD file (Ki = 0) maps to T_i at the space's bound; rates 0 on some joints keep the others' β/α ratio."""
+    inertia = _inertia()
+    pid = PidSpace(inertia).params(PidSpace(inertia).start_point())
+    pd = {**pid, "pid.ki": [0.0] * 7}
+    x = PidSpace(inertia).from_values(pd)
+    assert all(x[f"ti_{g}"] == 5.0 for g in _G)
+    dac = DacSpace(inertia)
+    xd = dac.from_values(pd)
+    assert all(np.isfinite(v) for v in xd.values()) and all(xd[f"root_{g}"] == 1e4 for g in _G)
+    v = dac.params(dac.start_point())
+    v["dac.alpha1"] = [0.0, 0.0, *v["dac.alpha1"][2:]]
+    v["dac.beta1"] = [0.0, 0.0, *v["dac.beta1"][2:]]
+    assert dac.from_values(v)["ratio_beta1"] == pytest.approx(0.1)
+
+
+def test_a_study_of_another_search_space_is_refused(tmp_path) -> None:  # noqa: ANN001
+    """Resuming a study with another space (tied vs pid23) ends with rc 2 and names both spaces."""
+    scen = str(_short_scenario(tmp_path))
+    _tune(["--scenarios", scen, "--space", "tied", "--trials", "1", "--out", str(tmp_path / "s")])
+    assert main(["tune", "--no-progress", "--no-figures", "--scenarios", scen, "--trials", "1",
+                 "--out", str(tmp_path / "s")]) == 2
+
+
+def test_a_converged_study_runs_no_more_trials(tmp_path) -> None:  # noqa: ANN001
+    """The same command again on a study that met --patience adds no trial (tune.json's total unchanged)."""
+    scen = str(_short_scenario(tmp_path))
+    args = ["--scenarios", scen, "--controller", "pid", "--trials", "40", "--patience", "3", "--out",
+            str(tmp_path / "c")]
+    first = _tune(args)
+    assert first["n_trials_total"] < 40 and first["trials_since_improvement"] >= 3
+    again = _tune(args)
+    assert again["n_trials_total"] == first["n_trials_total"]
+
+
+def test_the_state_rate_check_divides_any_control_rate() -> None:
+    """At ≥ 500 Hz the state-rate check uses 100 Hz, or the nearest rate below it that divides the control rate."""
+    from baxter_dac.tune import robustness_checks
+
+    for rate, expected in ((1000.0, 100.0), (500.0, 100.0), (750.0, 93.75), (2000.0, 100.0)):
+        s = [Scenario.load("tune_train_1khz_wide_2kg_noise.yaml", {"control_rate_hz": rate})]
+        check = next(c for c in robustness_checks(s) if c.name == "states_100hz")
+        assert dict(check.extra)["state_rate_hz"] == pytest.approx(expected)
+        Scenario.load(None, {"control_rate_hz": rate, **dict(check.extra)}).state_every  # noqa: B018 - divides
+    assert "states_100hz" not in [c.name for c in robustness_checks([Scenario.load(None, {"control_rate_hz": 400.0})])]
