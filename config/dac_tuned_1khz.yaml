@@ -1,25 +1,26 @@
-# Gains tuned by `baxter-dac tune` (dac at 1000 Hz): best feasible trial 118
-# of study 'tune-dac-1000hz' (120 trials in the study). Objective (worst max|e| after 1.5 s + penalties over the
-# training set tune_train_1khz_wide_2kg_noise, tune_train_1khz_sweep_friction_2x): 0.0632 deg. Command:
-#   baxter-dac tune --controller dac --rate 1000 --trials 120 --jobs 2 --seed 0 --out runs/tune-dac-1000hz --no-progress
+# Gains tuned by `baxter-dac tune` (dac at 1000 Hz): best trial 36
+# of study 'dac-1000hz-seed1' (400 trials in the study). Objective (worst max|e| after 1.5 s + penalties over the
+# training set tune_train_1khz_wide_2kg_noise, tune_train_1khz_sweep_friction_2x): 0.0619 deg. Command:
+#   baxter-dac tune --controller dac --rate 1000 --trials 1200 --patience 400 --seed 1 --jobs 1 --out runs/tune-shipped/dac-1000hz-seed1 --study dac-1000hz-seed1 --no-progress --no-figures --warm-start runs/tune-shipped/warm-starts-1000hz/dac.yaml
 # ROS 2 parameter file: --params-file this file, or a scenario's gains_file (absolute path accepted).
+# WARNING: no trial met the robustness constraints; these are the best infeasible gains.
 /**:
   ros__parameters:
     dac:
-      alpha1: [1927980.0, 1927980.0, 410.668, 410.668, 3926.52, 3926.52, 3926.52]
-      alpha2: [167.275, 167.275, 8083.98, 8083.98, 0.0299094, 0.0299094, 0.0299094]
-      beta1: [12353.8, 12353.8, 2.63141, 2.63141, 25.1597, 25.1597, 25.1597]
-      beta2: [6.15657, 6.15657, 297.532, 297.532, 0.00110082, 0.00110082, 0.00110082]
-      delta: [176.082, 176.082, 151.59, 151.59, 2.85322, 2.85322, 2.85322]
+      alpha1: [0.169177, 0.169177, 0.0149267, 0.0149267, 0.00168089, 0.00168089, 0.00168089]
+      alpha2: [1.9045e-05, 1.9045e-05, 2.04488e-05, 2.04488e-05, 0.000592458, 0.000592458, 0.000592458]
+      beta1: [0.00510774, 0.00510774, 0.000450662, 0.000450662, 5.07492e-05, 5.07492e-05, 5.07492e-05]
+      beta2: [2.64102e-06, 2.64102e-06, 2.83568e-06, 2.83568e-06, 8.21576e-05, 8.21576e-05, 8.21576e-05]
+      delta: [43566.7, 45244.9, 42782.7, 63973.4, 17554.6, 24768.1, 16252.8]
       f0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-      gamma1: [5.21929, 5.21929, 177.405, 177.405, 8.575, 8.575, 8.575]
-      gamma2: [1088.13, 1088.13, 798.431, 798.431, 55.7343, 55.7343, 55.7343]
+      gamma1: [1.50669e-06, 1.50669e-06, 3.15074e-06, 3.15074e-06, 0.000133819, 0.000133819, 0.000133819]
+      gamma2: [1.38872e-06, 1.38872e-06, 1.46956e-05, 1.46956e-05, 1.27659e-05, 1.27659e-05, 1.27659e-05]
       k1_0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
       k2_0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-      lambda1: [0.601988, 0.601988, 20.4617, 20.4617, 0.989033, 0.989033, 0.989033]
-      lambda2: [8.73134, 8.73134, 6.40675, 6.40675, 0.447222, 0.447222, 0.447222]
-      p2: [11.9564, 11.9564, 11.9564, 11.9564, 11.9564, 11.9564, 11.9564]
-      p3: [0.0675102, 0.0675102, 0.0675102, 0.0675102, 0.0675102, 0.0675102, 0.0675102]
-      rho: [307.32, 307.32, 182.492, 182.492, 253.175, 253.175, 253.175]
+      lambda1: [3.35994e-08, 3.35994e-08, 7.0262e-08, 7.0262e-08, 2.98419e-06, 2.98419e-06, 2.98419e-06]
+      lambda2: [4.37484e-07, 4.37484e-07, 4.62952e-06, 4.62952e-06, 4.02162e-06, 4.02162e-06, 4.02162e-06]
+      p2: [2.00247, 2.00247, 0.333421, 0.333421, 0.191219, 0.191219, 0.191219]
+      p3: [0.156865, 0.156865, 0.0547447, 0.0547447, 0.0555902, 0.0555902, 0.0555902]
+      rho: [487.088, 505.85, 416.226, 622.387, 147.956, 208.754, 136.984]
       z1_0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
       z2_0: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

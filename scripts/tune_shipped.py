@@ -67,8 +67,9 @@ def table(summary: dict) -> str:
 
     The shipped seed's best is in bold.
     """
-    lines = ["| controller | seed | best feasible objective [°] | found at trial | trials (stopped by patience) | "
-             "statuses (feasible / infeasible / screened / diverged / not checked) |", "|---|---|---|---|---|---|"]
+    lines = ["| controller | seed | best feasible objective [°] | found at trial | trials run | trials since the "
+             "last 1 % improvement | statuses (feasible / infeasible / screened / diverged / not checked) |",
+             "|---|---|---|---|---|---|---|"]
     for c, v in summary["controllers"].items():
         for r in v["runs"]:
             st = r["trial_status"]
@@ -78,7 +79,8 @@ def table(summary: dict) -> str:
             if r["seed"] == v["seed"]:
                 best = f"**{best}**"
             at = r["history"][-1][0] if r["history"] else "—"
-            lines.append(f"| {c} | {r['seed']} | {best} | {at} | {r['n_trials_total']} | {counts} |")
+            lines.append(f"| {c} | {r['seed']} | {best} | {at} | {r['n_trials_total']} | "
+                         f"{r['trials_since_improvement']} | {counts} |")
     return "\n".join(lines)
 
 
