@@ -55,10 +55,12 @@ ADAPTATION_RATES = tuple(f"dac.{n}" for n in ("alpha1", "beta1", "alpha2", "beta
                                               "lambda2"))
 #: Detuning factors of the bench's table (d): every tuned controller with all its gains ×factor.
 DETUNE_FACTORS = (0.5, 0.75, 1.5)
-#: Derived variants: name -> (tuned variant, factor, or "noadapt" for the tuned DAC with its adaptation rates 0).
-DERIVED_VARIANTS: dict[str, tuple[str, float | str]] = {
-    **{f"{v}_x{f:g}": (v, f) for v in TUNED_VARIANTS for f in DETUNE_FACTORS},
-    "dac_tuned_noadapt": ("dac_tuned", "noadapt"),
+#: Derived variants: name -> (tuned variant, gains factor, adaptation off). ``dac_tuned_noadapt``: the tuned DAC
+#: with its adaptation rates 0 (the ablation), also detuned (``dac_tuned_noadapt_x0.5``, ...).
+DERIVED_VARIANTS: dict[str, tuple[str, float, bool]] = {
+    **{f"{v}_x{f:g}": (v, f, False) for v in TUNED_VARIANTS for f in DETUNE_FACTORS},
+    "dac_tuned_noadapt": ("dac_tuned", 1.0, True),
+    **{f"dac_tuned_noadapt_x{f:g}": ("dac_tuned", f, True) for f in DETUNE_FACTORS},
 }
 #: Every name :func:`make_controller` and :func:`variant_scenario` accept.
 ALL_KINDS = (*CONTROLLER_TYPES, *TUNED_VARIANTS, *DERIVED_VARIANTS)
@@ -177,13 +179,12 @@ def make_controller(kind: str, scenario: Scenario) -> Controller:
     if kind in TUNED_VARIANTS:
         return make_controller(TUNED_VARIANTS[kind][0], variant_scenario(kind, scenario))
     if kind in DERIVED_VARIANTS:
-        tuned_kind, how = DERIVED_VARIANTS[kind]
+        tuned_kind, factor, adaptation_off = DERIVED_VARIANTS[kind]
         tuned = variant_scenario(tuned_kind, scenario)
         base = TUNED_VARIANTS[tuned_kind][0]
-        if how == "noadapt":
-            changed = {n: [0.0] * 7 for n in ADAPTATION_RATES}
-        else:
-            changed = scale_gains(base, {n: tuned[n] for n in SCALED_GAINS[base]}, float(how))
+        changed = scale_gains(base, {n: tuned[n] for n in SCALED_GAINS[base]}, factor) if factor != 1.0 else {}
+        if adaptation_off:
+            changed.update({n: [0.0] * 7 for n in ADAPTATION_RATES})
         return make_controller(base, Scenario(P.resolve({**tuned.params, **changed}), scenario.path))
     if kind == "dac":
         return dac_from_scenario(scenario)

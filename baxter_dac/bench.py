@@ -340,7 +340,7 @@ def detuning_table(results: Sequence[dict]) -> str:
     lines = ["| controller | set | " + " | ".join(f"×{f:g}" for f in factors) + " |",
              "|---|---|" + "---|" * len(factors)]
     any_row = False
-    for tuned in TUNED_VARIANTS:
+    for tuned in (*TUNED_VARIANTS, "dac_tuned_noadapt"):
         for group in ("train", "heldout"):
             row = []
             for f in factors:
@@ -454,9 +454,11 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentPa
     """Add ``bench [--controllers ...] [--scenarios ...] [--jobs N] [--out DIR]`` to ``subparsers``."""
     p = subparsers.add_parser("bench", help="every controller × every bench scenario; tables and paper claims")
     p.add_argument("--controllers", nargs="+", metavar="KIND",
-                   help=f"controller kinds (default: all: {' '.join(controller_types())})")
+                   help=f"controller kinds (default: {' '.join(matrix_kinds())}; and the detuned "
+                        f"{' '.join(detuned_kinds())} on the training and held-out scenarios)")
     p.add_argument("--scenarios", nargs="+", metavar="FILE",
-                   help="scenario files by name (bench_noise, bench_noise.yaml) or path (default: config/bench_*.yaml)")
+                   help="scenario files by name (bench_noise, bench_noise.yaml) or path (default: config/bench_*.yaml, "
+                        "tune_train_*.yaml, heldout_*.yaml)")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the cells on this dask.distributed scheduler (tcp://host:8786) instead of the local pool")

@@ -24,6 +24,8 @@ TUNED_BASELINES = ("pid_tuned", "tde_tuned", "ctc_tuned")
 #: The tuned DAC with its adaptation rates 0 (the ablation), and the detuning factors the claims compare at.
 NO_ADAPTATION = "dac_tuned_noadapt"
 DETUNE_CLAIM_FACTORS = (0.5,)
+#: "Ahead" of the ablation: at least this share lower (a difference in the 6th decimal is no gain).
+ABLATION_MARGIN = 0.01
 #: Scenarios standing for "unknown end-effector mass" and "configuration change" in the claims.
 PAYLOAD_SCENARIOS = ("bench_payload_0_5kg", "bench_payload_1kg", "bench_payload_2kg", "bench_payload_change")
 CONFIGURATION_SCENARIOS = ("bench_nominal", "bench_fast")
@@ -233,7 +235,7 @@ def claims(results: Sequence[dict]) -> list[dict]:
 
     claim8 = ("Adaptation earns its place: the tuned DAC ahead of the same gains with every adaptation rate 0 "
               "(f alone, the PID of eq. 23) on held-out scenarios")
-    row = _compare(by, TUNED_DAC, [NO_ADAPTATION], list(dict.fromkeys(held)))
+    row = _compare(by, TUNED_DAC, [NO_ADAPTATION], list(dict.fromkeys(held)), margin=ABLATION_MARGIN)
     if row:
         add(claim8, *row)
     else:
@@ -256,8 +258,11 @@ def _deg(x: float) -> str:
     return "diverged" if not np.isfinite(x) else f"{x:.3f}°"
 
 
-def _compare(by: dict, mine: str, others: Sequence[str], scenarios: Sequence[str]) -> tuple[str, str] | None:
+def _compare(by: dict, mine: str, others: Sequence[str], scenarios: Sequence[str],
+             margin: float = 0.0) -> tuple[str, str] | None:
     """(measured, verdict) of "``mine`` below each of ``others``" on the common scenarios (both-diverged left out).
+
+    "Below" is below the other × (1 − ``margin``).
 
     Verdict: 'holds' if below every other on every common scenario; 'does not hold' if, against
     every other, it wins on at most half; else 'depends (vs X: holds/mostly/no; ...)'.
@@ -268,11 +273,12 @@ def _compare(by: dict, mine: str, others: Sequence[str], scenarios: Sequence[str
                   and not (by[(s, mine)]["summary"]["diverged"] and by[(s, other)]["summary"]["diverged"])]
         if not common:
             continue
-        wins = [s for s in common if _err(by[(s, mine)]) < _err(by[(s, other)])]
+        wins = [s for s in common if _err(by[(s, mine)]) < (1.0 - margin) * _err(by[(s, other)])]
         losses = [s for s in common if s not in wins]
         worst_mine = max(_err(by[(s, mine)]) for s in common)
         worst_other = max(_err(by[(s, other)]) for s in common)
-        text = (f"{mine} below {other} on {len(wins)}/{len(common)} scenarios (worst {_deg(worst_mine)} vs "
+        below = f"more than {100 * margin:g} % below" if margin else "below"
+        text = (f"{mine} {below} {other} on {len(wins)}/{len(common)} scenarios (worst {_deg(worst_mine)} vs "
                 f"{_deg(worst_other)})")
         if losses and len(losses) <= len(wins):
             text += f", not on {', '.join(losses)}"

@@ -55,14 +55,18 @@ def test_adaptation_off_zeroes_the_rates_and_keeps_f() -> None:
         np.testing.assert_array_equal(getattr(off, n), getattr(tuned, n))
 
 
-@pytest.mark.parametrize("kind", [k for k, (_, how) in DERIVED_VARIANTS.items() if how != "noadapt"])
+@pytest.mark.parametrize("kind", [k for k, (_, f, _off) in DERIVED_VARIANTS.items() if f != 1.0])
 def test_every_detuned_variant_scales_its_tuned_law(kind: str) -> None:
     """<tuned>_x<f>: the tuned controller's step with every scaled gain ×f differs from the tuned one's."""
     scen = Scenario.load("bench_nominal.yaml")
-    tuned_kind, factor = DERIVED_VARIANTS[kind]
+    tuned_kind, factor, adaptation_off = DERIVED_VARIANTS[kind]
     q = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
     args = (q, np.zeros(7), q + 0.01, np.zeros(7), np.zeros(7), 0.01)
     a, b = make_controller(kind, scen).step(*args), make_controller(tuned_kind, scen).step(*args)
+    if adaptation_off:
+        off = make_controller(kind, scen).gains
+        assert not any(np.any(getattr(off, n.removeprefix("dac."))) for n in ADAPTATION_RATES)
+        np.testing.assert_array_equal(off.delta, factor * make_controller(tuned_kind, scen).gains.delta)
     assert np.all(np.isfinite(a)) and not np.allclose(a, b)
     if tuned_kind == "pid_tuned":  # linear in its gains: the first step is exactly ×factor
         np.testing.assert_allclose(a, factor * b, rtol=1e-12)

@@ -201,7 +201,8 @@ def test_the_default_matrix_adds_adaptation_off_and_the_detuning_table(tmp_path)
     from baxter_dac.bench import detuned_kinds, matrix_kinds
 
     assert "dac_tuned_noadapt" in matrix_kinds() and "dac_tuned_x1.5" in matrix_kinds()
-    assert set(detuned_kinds()) == {f"{t}_x{f:g}" for t in ("dac_tuned", "pid_tuned", "tde_tuned", "ctc_tuned")
+    assert set(detuned_kinds()) == {f"{t}_x{f:g}" for t in ("dac_tuned", "pid_tuned", "tde_tuned", "ctc_tuned",
+                                                             "dac_tuned_noadapt")
                                     for f in (0.5, 0.75, 1.5)} - {"dac_tuned_x1.5"}
     short = tmp_path / "heldout_short.yaml"
     short.write_text("/**:\n  ros__parameters:\n    scenario:\n      name: heldout_short\n"

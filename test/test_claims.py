@@ -132,6 +132,10 @@ def test_adaptation_and_detuning_claims_from_their_cells() -> None:
         [cell(s, "dac_tuned_noadapt", 0.3, set_="heldout") for s in held]  # a tie is not a win
     assert verdict(loses, "Adaptation earns")["verdict"] == "does not hold"
     assert verdict(wins[:2], "Adaptation earns")["verdict"] == "not measured"
+    tiny = [cell(s, "dac_tuned", 0.3, set_="heldout") for s in held] + \
+        [cell(s, "dac_tuned_noadapt", 0.3 * 1.005, set_="heldout") for s in held]  # 0.5 % lower: within the margin
+    row = verdict(tiny, "Adaptation earns")
+    assert row["verdict"] == "does not hold" and "more than 1 % below" in row["measured"]
     detuned = [cell(s, "dac_tuned_x0.5", 1.2, set_="heldout") for s in held] + \
         [cell(s, f"{b}_x0.5", e, set_="heldout") for s in held for b, e in
          (("pid_tuned", 6.5), ("tde_tuned", 2.0), ("ctc_tuned", 1.0))]
