@@ -59,3 +59,70 @@ def test_torque_limits_of_the_wrong_shape_are_refused_by_name() -> None:
         ctrl.set_torque_limits(np.ones(6))
     with pytest.raises(BaxterDacError, match=r"^torque_limits: non-finite value at index \[2\]$"):
         ctrl.set_torque_limits([1, 1, np.nan, 1, 1, 1, 1])
+
+
+def _controllers() -> list:
+    """A law that validates its inputs itself (PID) and one that checks its output (DAC)."""
+    from baxter_dac.controllers.dac import DecentralizedAdaptiveController
+
+    return [PidController(PidGains.from_dac(TABLE2)), DecentralizedAdaptiveController(TABLE2)]
+
+
+def test_arrays_ok_is_true_only_for_seven_float64_arrays() -> None:
+    """arrays_ok: (7,) float64 ndarrays only; a list, float32, int, (6,), (7, 1) or a subclass is not."""
+    from baxter_dac.controllers.base import arrays_ok
+
+    good = np.zeros(7)
+    assert arrays_ok(good, good.copy(), good, good, good) and arrays_ok()
+    for bad in ([0.0] * 7, np.zeros(7, dtype=np.float32), np.zeros(7, dtype=int), np.zeros(6), np.zeros((7, 1)),
+                np.zeros(7).view(np.matrix)):
+        assert not arrays_ok(bad), repr(bad)
+        assert not arrays_ok(good, bad), repr(bad)
+        assert not arrays_ok(bad, good), repr(bad)
+
+
+_FIELDS = ("q", "qd", "q_r", "qd_r", "qdd_r")
+
+
+def _args() -> list:
+    q = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+    return [q, np.zeros(7), q + 0.01, np.full(7, 0.02), np.full(7, 0.03)]
+
+
+@pytest.mark.parametrize("field", range(5))
+def test_a_non_finite_input_is_refused_by_name_on_every_law(field: int) -> None:
+    """A nan or inf in any one input raises NonFiniteError naming that input, for the PID and the DAC alike."""
+    from baxter_model.errors import NonFiniteError
+
+    for ctrl in _controllers():
+        for bad in (np.nan, np.inf):
+            args = _args()
+            args[field] = args[field].copy()
+            args[field][4] = bad
+            with pytest.raises(NonFiniteError, match=rf"^{_FIELDS[field]}: non-finite value at index \[4\]$"):
+                ctrl.step(*args, 0.01)
+
+
+def test_inputs_as_lists_give_the_same_torque_as_arrays() -> None:
+    """Lists (each input in turn, then all) take the converting path and give exactly the arrays' torque."""
+    for make in (lambda: _controllers()[0], lambda: _controllers()[1]):
+        ref = make().step(*_args(), 0.01)
+        for field in range(5):
+            args = _args()
+            args[field] = args[field].tolist()
+            np.testing.assert_array_equal(make().step(*args, 0.01), ref)
+        np.testing.assert_array_equal(make().step(*[a.tolist() for a in _args()], 0.01), ref)
+        np.testing.assert_array_equal(make().step(*_args(), np.float64(0.01)), ref)
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.01, math.inf, math.nan, np.float64(-0.01), np.float64(0.0),
+                                np.float64(math.inf), np.int64(-1)])
+def test_an_invalid_period_is_refused_on_every_law_and_leaves_the_state(dt: object) -> None:
+    """Dt ≤ 0, ±inf or nan (as float or numpy scalar) raises ConfigError naming it; the next valid step is as fresh."""
+    for ctrl in _controllers():
+        fresh = type(ctrl)(ctrl.gains) if hasattr(ctrl, "gains") else None
+        with pytest.raises(ConfigError, match=r"^dt: expected a finite period > 0 s, got ") as err:
+            ctrl.step(*_args(), dt)
+        assert str(err.value).endswith(str(float(dt)))
+        if fresh is not None:
+            np.testing.assert_array_equal(ctrl.step(*_args(), 0.01), fresh.step(*_args(), 0.01))

@@ -347,3 +347,12 @@ def test_lowered_torque_limits_clamp_the_next_step() -> None:
     ctrl.set_torque_limits(low)
     tau = ctrl.step(np.zeros(7), np.zeros(7), big, big, np.zeros(7), 0.01)
     assert np.all(np.abs(tau) <= low + 1e-12) and ctrl.saturated.any()
+
+
+def test_dac_gains_missing_from_a_mapping_are_named() -> None:
+    """DacGains.from_mapping names every missing Table 2 gain."""
+    from baxter_dac.controllers.dac import GAIN_NAMES, DacGains
+
+    values = {n: getattr(TABLE2, n) for n in GAIN_NAMES if n not in ("p2", "lambda2")}
+    with pytest.raises(ConfigError, match=r"^DAC gains: missing \['p2', 'lambda2'\]$"):
+        DacGains.from_mapping(values)

@@ -157,3 +157,42 @@ def test_reset_leaves_boolean_unsaturated_flags_and_a_zero_integral_term() -> No
     c.reset()
     assert c.saturated.dtype == bool and c.saturated.shape == (7,) and not c.saturated.any()
     assert c.i_term.shape == (7,) and not c.i_term.any()
+
+
+def test_the_integral_clamp_edge_zero_is_refused_and_huge_means_none() -> None:
+    """i_clamp: 0 or below is refused by name; 1e-12 is a clamp; inf, and anything ≥ 1e300, is no clamp (inf)."""
+    z = np.zeros(7)
+    for bad in (0.0, -1.0):
+        with pytest.raises(ConfigError, match=r"^i_clamp: expected values > 0, got \["):
+            PidGains(kp=z, ki=z, kd=z, i_clamp=np.full(7, bad))
+    assert np.all(PidGains(kp=z, ki=z, kd=z, i_clamp=np.full(7, 1e-12)).i_clamp == 1e-12)
+    for none in (np.inf, 1e300, 1e308):
+        assert np.all(np.isinf(PidGains(kp=z, ki=z, kd=z, i_clamp=np.full(7, none)).i_clamp))
+    assert np.all(np.isinf(PidGains(kp=z, ki=z, kd=z).i_clamp))
+    assert np.all(PidGains(kp=z, ki=z, kd=z, i_clamp=np.full(7, 1e299)).i_clamp == 1e299)
+
+
+def test_gains_of_the_wrong_length_or_sign_are_refused_by_name() -> None:
+    """Each gain of the wrong length or with a negative entry is refused with its own name; 0 is a valid gain."""
+    from baxter_model.errors import BaxterDacError
+
+    z = np.zeros(7)
+    for name in ("kp", "ki", "kd", "k_ff"):
+        with pytest.raises(BaxterDacError, match=rf"^{name}: expected 7 values \(one per joint\) or a scalar, got 6$"):
+            PidGains(**{"kp": z, "ki": z, "kd": z, name: np.zeros(6)})
+        neg = z.copy()
+        neg[5] = -1e-12
+        with pytest.raises(ConfigError, match=rf"^{name}: expected values >= 0, got \["):
+            PidGains(**{"kp": z, "ki": z, "kd": z, name: neg})
+    assert PidController(PidGains(kp=z, ki=z, kd=z), anti_windup="none").anti_windup == "none"
+    assert PidController(PidGains(kp=[1] * 7, ki=z, kd=z)).gains.kp.dtype == np.float64
+
+
+def test_a_large_negative_error_saturates_at_minus_the_limit_before_and_after_new_gains() -> None:
+    """U below −limit is clamped to −limit with the constructor's limits and after set_gains (the cached −limit)."""
+    g = PidGains(kp=np.full(7, 1e3), ki=np.zeros(7), kd=np.zeros(7))
+    c = PidController(g)
+    args = (np.zeros(7), np.zeros(7), np.full(7, -1.0), np.zeros(7), np.zeros(7), 0.01)
+    np.testing.assert_array_equal(c.step(*args), -c.torque_limits)
+    c.set_gains(PidGains(kp=np.full(7, 2e3), ki=np.zeros(7), kd=np.zeros(7)))
+    np.testing.assert_array_equal(c.step(*args), -c.torque_limits)
