@@ -57,7 +57,7 @@ import numpy as np
 import yaml
 
 from baxter_dac import params as P
-from baxter_dac.assembly import effective_inertia, make_controller, scale_gains
+from baxter_dac.assembly import effective_inertia, make_controller, scale_gains, tuned_gains_file
 from baxter_dac.controllers.dac import TABLE2
 from baxter_dac.metrics import compute_metrics
 from baxter_dac.scenario import Scenario
@@ -726,8 +726,6 @@ def default_warm_start(controller: str, rate_hz: float) -> str | None:
     For the DAC the tuned PID of the rate (Sec. 4 step 2: the PID part first); for a baseline its own tuned
     file (the 1 kHz file, else the 100 Hz one).
     """
-    from baxter_dac.assembly import tuned_gains_file
-
     try:
         return str(tuned_gains_file("pid_tuned" if controller == "dac" else f"{controller}_tuned", rate_hz))
     except ConfigError:
