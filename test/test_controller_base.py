@@ -126,3 +126,16 @@ def test_an_invalid_period_is_refused_on_every_law_and_leaves_the_state(dt: obje
         assert str(err.value).endswith(str(float(dt)))
         if fresh is not None:
             np.testing.assert_array_equal(ctrl.step(*_args(), 0.01), fresh.step(*_args(), 0.01))
+
+
+def test_the_constructor_checks_its_torque_limits_as_set_torque_limits_does() -> None:
+    """Controller(torque_limits=…): 0 on a joint refused, a wrong shape named; the saturated flags start bool False."""
+    g = PidGains.from_dac(TABLE2)
+    lim = np.full(7, 5.0)
+    lim[6] = 0.0
+    with pytest.raises(ConfigError, match=r"^torque_limits: expected 7 positive values$"):
+        PidController(g, torque_limits=lim)
+    with pytest.raises(BaxterDacError, match=r"^torque_limits: expected shape \(7,\), got \(3,\)$"):
+        PidController(g, torque_limits=[1.0, 2.0, 3.0])
+    c = PidController(g, torque_limits=np.full(7, 1e-12))
+    assert c.saturated.dtype == bool and c.saturated.shape == (7,) and not c.saturated.any()

@@ -196,3 +196,20 @@ def test_a_large_negative_error_saturates_at_minus_the_limit_before_and_after_ne
     np.testing.assert_array_equal(c.step(*args), -c.torque_limits)
     c.set_gains(PidGains(kp=np.full(7, 2e3), ki=np.zeros(7), kd=np.zeros(7)))
     np.testing.assert_array_equal(c.step(*args), -c.torque_limits)
+
+
+def test_at_the_limit_exactly_the_integral_advances_and_after_freezing_the_flag_is_clear() -> None:
+    """|u| == limit: the integral still advances (seen once ki is raised); frozen back to the limit: not flagged."""
+    lim, e, dt = np.full(7, 2.0), np.full(7, 0.2), 0.01  # kp·e = 2.0 exactly
+    args = (np.zeros(7), np.zeros(7), e, np.zeros(7), np.zeros(7), dt)
+    c = PidController(PidGains(kp=np.full(7, 10.0), ki=np.zeros(7), kd=np.zeros(7)), torque_limits=lim)
+    c.step(*args)
+    c.step(*args)  # u = 2.0 exactly with a previous sample: ∫e advances by dt·e
+    c.set_gains(PidGains(kp=np.zeros(7), ki=np.ones(7), kd=np.zeros(7)))
+    c.step(np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7), dt)
+    np.testing.assert_allclose(c.i_term, dt * 0.2 + dt * 0.1, rtol=1e-12)  # the step at the limit, then half of e
+    d = PidController(PidGains(kp=np.full(7, 10.0), ki=np.ones(7), kd=np.zeros(7)), torque_limits=lim)
+    d.step(*args)
+    tau = d.step(*args)  # 2.0 + ki·∫e > 2: the integral is frozen, and u is back at 2.0, which is not beyond it
+    np.testing.assert_array_equal(tau, lim)
+    assert not d.saturated.any()
