@@ -24,7 +24,7 @@ import pytest  # noqa: E402
 #: Fixtures and names in a test's source that mean it talks DDS or starts a process (not in the fast tier).
 PROCESS_FIXTURES = {"ros", "sim", "system"}
 PROCESS_NAMES = ("NodeProcess", "subprocess", "run_demo", "Runner(", "rclpy.init", "check_robot(", "Popen",
-                 "multiprocessing", "build_msgs")
+                 "multiprocessing", "build_msgs", "jobs=2", "LocalCluster")  # worker pools start processes too
 
 
 #: Attempts of a process test beyond the first. Their verdicts depend on the wall clock (a HOLD after a 0.1 s

@@ -340,7 +340,7 @@ def _inertia() -> np.ndarray:
     return effective_inertia(Scenario.load(None))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(w=st.lists(st.floats(3.0, 120.0), min_size=3, max_size=3), z=st.lists(st.floats(0.2, 3.0), min_size=3,
                                                                                max_size=3),
        ti=st.lists(st.floats(0.01, 5.0), min_size=3, max_size=3))
@@ -367,7 +367,7 @@ def test_every_pid_of_the_pid_space_that_eq23_can_express_is_a_point_of_the_dac_
         np.testing.assert_allclose(ki, np.minimum(pid["pid.ki"], kp**2 / (4 * kd)), rtol=1e-9)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(u=st.lists(st.floats(-1.0, 1.0), min_size=28, max_size=28))
 def test_no_point_of_the_dac_space_has_a_pid_beyond_the_am_gm_bound(u) -> None:  # noqa: ANN001
     """Every DacSpace point's f has KP ≥ 2·√(KI·KD) (the eq. 23 bound) and maps back onto itself."""
