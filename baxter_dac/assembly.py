@@ -40,27 +40,27 @@ TUNED_VARIANTS = {
 }
 #: The tuned DAC with every adaptation rate and δ, ρ ×1.5 (``DacGains.scaled``): the margin check of the goals.
 MARGIN_KIND = "dac_tuned_x1.5"
-MARGIN_FACTOR = 1.5
+#: The tuned DAC with its adaptation rates 0: the ablation.
+NO_ADAPTATION_KIND = "dac_tuned_noadapt"
+#: The DAC's adaptation rates: set to 0 they leave f, the PID of eq. 23, alone (k1, k2, z1, z2 stay at 0).
+ADAPTATION_RATES = tuple(f"dac.{n}" for n in ("alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1", "gamma2",
+                                              "lambda2"))
 #: Gains a "×factor" rule scales, per base law: the DAC every rate and δ, ρ (``DacGains.scaled``: p2, p3 kept);
 #: PID and CTC Kp, Ki, Kd; TDE M̄ (τ = M̄·(q̈_r + K_D ė + K_P e) + N̂: every feedback torque ×factor).
 SCALED_GAINS = {
-    "dac": tuple(f"dac.{n}" for n in ("delta", "rho", "alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1",
-                                      "gamma2", "lambda2")),
+    "dac": ("dac.delta", "dac.rho", *ADAPTATION_RATES),
     "pid": ("pid.kp", "pid.ki", "pid.kd"),
     "ctc_nominal": ("ctc.kp", "ctc.ki", "ctc.kd"),
     "tde": ("tde.mbar_scale",),
 }
-#: The DAC's adaptation rates: set to 0 they leave f, the PID of eq. 23, alone (k1, k2, z1, z2 stay at 0).
-ADAPTATION_RATES = tuple(f"dac.{n}" for n in ("alpha1", "beta1", "alpha2", "beta2", "gamma1", "lambda1", "gamma2",
-                                              "lambda2"))
 #: Detuning factors of the bench's table (d): every tuned controller with all its gains ×factor.
 DETUNE_FACTORS = (0.5, 0.75, 1.5)
 #: Derived variants: name -> (tuned variant, gains factor, adaptation off). ``dac_tuned_noadapt``: the tuned DAC
 #: with its adaptation rates 0 (the ablation), also detuned (``dac_tuned_noadapt_x0.5``, ...).
 DERIVED_VARIANTS: dict[str, tuple[str, float, bool]] = {
     **{f"{v}_x{f:g}": (v, f, False) for v in TUNED_VARIANTS for f in DETUNE_FACTORS},
-    "dac_tuned_noadapt": ("dac_tuned", 1.0, True),
-    **{f"dac_tuned_noadapt_x{f:g}": ("dac_tuned", f, True) for f in DETUNE_FACTORS},
+    NO_ADAPTATION_KIND: ("dac_tuned", 1.0, True),
+    **{f"{NO_ADAPTATION_KIND}_x{f:g}": ("dac_tuned", f, True) for f in DETUNE_FACTORS},
 }
 #: Every name :func:`make_controller` and :func:`variant_scenario` accept.
 ALL_KINDS = (*CONTROLLER_TYPES, *TUNED_VARIANTS, *DERIVED_VARIANTS)

@@ -37,7 +37,15 @@ from pathlib import Path
 
 import numpy as np
 
-from baxter_dac.assembly import ALL_KINDS, DERIVED_VARIANTS, DETUNE_FACTORS, TUNED_VARIANTS, make_controller
+from baxter_dac.assembly import (
+    ALL_KINDS,
+    DERIVED_VARIANTS,
+    DETUNE_FACTORS,
+    MARGIN_KIND,
+    NO_ADAPTATION_KIND,
+    TUNED_VARIANTS,
+    make_controller,
+)
 from baxter_dac.claims import NOMINAL, _fmt, claims, claims_table_md
 from baxter_dac.executors import map_tasks
 from baxter_dac.metrics import compute_metrics
@@ -54,8 +62,7 @@ def controller_types() -> tuple[str, ...]:
 
 def matrix_kinds() -> tuple[str, ...]:
     """The kinds of the default matrix: every kind but the detuned variants (those run on train/held-out only)."""
-    return tuple(k for k in ALL_KINDS if not (k in DERIVED_VARIANTS and k not in ("dac_tuned_x1.5",
-                                                                                   "dac_tuned_noadapt")))
+    return tuple(k for k in ALL_KINDS if k not in DERIVED_VARIANTS or k in (MARGIN_KIND, NO_ADAPTATION_KIND))
 
 
 def detuned_kinds() -> tuple[str, ...]:
@@ -340,7 +347,7 @@ def detuning_table(results: Sequence[dict]) -> str:
     lines = ["| controller | set | " + " | ".join(f"×{f:g}" for f in factors) + " |",
              "|---|---|" + "---|" * len(factors)]
     any_row = False
-    for tuned in (*TUNED_VARIANTS, "dac_tuned_noadapt"):
+    for tuned in (*TUNED_VARIANTS, NO_ADAPTATION_KIND):
         for group in ("train", "heldout"):
             row = []
             for f in factors:

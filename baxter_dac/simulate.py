@@ -36,8 +36,8 @@ def run_episode(
     command acts, as in a real-time loop; a delay longer than a period queues the commands). With
     ``state_rate_hz`` below the control rate a state is offered only every n-th period, as a robot that
     publishes its states slower than the loop runs (the loop does not step without a new state). The arm
-    starts at rest on the reference's first point; time
-    counts from the trajectory's t = 0 (a first point at t > 0 is held until then).
+    starts at rest on the reference's first point; time counts from the trajectory's t = 0 (a first point at
+    t > 0 is held until then).
     """
     traj = trajectory or scenario.trajectory()
     ctrl = controller or make_controller(str(scenario["controller.type"]), scenario)

@@ -77,8 +77,7 @@ ROUGH_REF_NM_S = {100: 200.0, 1000: 2000.0}
 #: does not diverge.
 MARGIN_FACTOR = 1.5
 LOW_FACTOR = 0.67
-MARGIN_BOUND_DEG = 1.0
-ROBUST_BOUND_DEG = MARGIN_BOUND_DEG
+ROBUST_BOUND_DEG = 1.0
 AMPLITUDE_FACTOR = 1.3
 #: Robustness runs: a command delay [s], the noise factor (on the training set's largest noise), the state rate
 #: [Hz] at control rates >= STATE_RATE_FROM_HZ (the real robot publishes its joint states at 100 Hz by default).
