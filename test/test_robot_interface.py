@@ -187,11 +187,17 @@ def _run_1khz_and_exit(node, ex, sim, ctrl, cuff) -> None:  # noqa: ANN001
         assert spin_until(ex, lambda: "joint states at 1000 Hz" in sim.log(), 10), sim.log()
         traj_pub.publish(trajectory_to_msg(JointTrajectory([0.0, 60.0], [Q_START, Q_START])))
         assert spin_until(ex, lambda: len(cuff) > 40, 20), ctrl.log()
-        torques = sum(1 for _t, m in probe.commands if m == JointCommand.TORQUE_MODE)
+        n_cuff, now = len(cuff), time.monotonic()
+        torque_times = [t for t, m in probe.commands if m == JointCommand.TORQUE_MODE]
         every = periods_per_sample(SUPPRESS_RATE_HZ, 1000.0)  # torque commands per request
         assert every == 10
-        # one with every 10th torque command: never fewer (the robot's window is 0.2 s), not one per command
-        assert 0.8 * torques / every <= len(cuff) <= torques / every + 2, (len(cuff), torques)
+        # one with every 10th torque command: never fewer (the robot's window is 0.2 s). The commands come best
+        # effort and this process drops some under load (CI once saw 194 of ~410), so the count received bounds
+        # the requests from below only; from above they are bounded by the time: one per command at 1 kHz would
+        # be ten times SUPPRESS_RATE_HZ
+        assert len(cuff) >= 0.8 * len(torque_times) / every, (len(cuff), len(torque_times))
+        elapsed = now - torque_times[0]  # [s] since the first torque command came
+        assert n_cuff <= 1.5 * SUPPRESS_RATE_HZ * elapsed + 5, (n_cuff, elapsed)
     finally:
         rc = ctrl.stop()
     assert rc == 0, ctrl.log()
