@@ -794,24 +794,6 @@ def test_wire_bytes_are_exact_and_endpoint_qos_serializes(tmp_path: Path) -> Non
     assert topic_info(path)["/recording_test/js"]["type_hash"] == str(endpoints[0].topic_type_hash)
 
 
-def test_sequence_gaps_count_missing_messages_of_a_single_writer() -> None:
-    """A jump in a sole writer's sequence numbers counts the messages skipped; a restart or another writer does not."""
-    from baxter_dac.recording.recorder_node import SequenceGaps
-
-    gaps = SequenceGaps()
-    for seq in (1, 2, 3, 7, 8, 10):  # 4-6 and 9 never arrived
-        gaps.see("/a", seq, lambda _t: 1)
-    gaps.see("/a", 1, lambda _t: 1)  # a new writer (a restarted node) starts again at 1
-    gaps.see("/a", 2, lambda _t: 1)
-    for seq in (1, 50, 2, 51):  # two writers interleaved: their jumps are not losses
-        gaps.see("/b", seq, lambda _t: 2)
-    gaps.see("/c", None, lambda _t: 1)  # a middleware without sequence numbers
-    # a second writer that comes and goes: the step back to the first is no loss, even with one publisher left
-    for seq, n in ((1000, 1), (1001, 1), (1, 2), (1002, 2), (2, 2), (1003, 1), (1004, 1), (1006, 1)):
-        gaps.see("/d", seq, lambda _t, n=n: n)
-    assert gaps.missing == {"/a": 4, "/d": 1}
-
-
 def test_recorder_node_sees_sequence_numbers_over_dds(tmp_path: Path) -> None:
     """The recorder gets each message's sequence number over real DDS: a complete stream reports nothing lost."""
     from baxter_dac_msgs.msg import ControlStep

@@ -8,9 +8,7 @@ schemas, ``cdr`` messages, ``offered_qos_profiles`` per channel). Times as rosba
 where the middleware gives 0, the receive time (``time.time_ns()``) stands in. The scenario file is
 stored as MCAP metadata and attachment. Chunks close at least once a second, so a SIGKILL loses at
 most the last second. At the end it reports counts and lost messages, from gaps in a publisher's sequence
-numbers (:class:`SequenceGaps`): a reliable writer whose history is full drops a sample that a slow reader has
-not acknowledged. rmw's message-lost events are not used: with Fast DDS they also counted the samples a writer
-sent before the recorder matched it (192 "lost" /clock messages of a file that held every one).
+numbers and failed writes (:mod:`baxter_dac.recording.losses`, pure).
 
 The requested QoS adapts to the publishers, by rosbag2's rule (``rosbag2_transport``'s
 ``adapt_request_to_offers``): reliable only while every publisher offers reliable, transient-local only while
@@ -24,7 +22,6 @@ from __future__ import annotations
 import importlib
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 from rclpy.clock import Clock, ClockType
@@ -33,6 +30,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from baxter_dac.params import ParamSpec
+from baxter_dac.recording.losses import LossAccount, SequenceGaps
 from baxter_dac.recording.mcap_io import SCENARIO_METADATA_NAME, McapRunWriter
 from baxter_dac.recording.schema import offered_qos_profiles_yaml
 from baxter_model.errors import RecordingError
@@ -112,39 +110,6 @@ def message_class(type_name: str) -> type:
     return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
 
 
-class SequenceGaps:
-    """Messages missing between consecutive ones of a topic, from the writer's publication sequence numbers.
-
-    The middleware's message info carries the writer's sequence number but not which writer sent it, so a jump
-    counts only while the topic has one publisher (``publishers(topic)`` is asked only at a jump); a number that does
-    not increase is a new or another writer and restarts the count, and the jump right after such a switch is not
-    counted either (it can be the switch back: a best-effort writer that came and went beside a reliable one
-    had been reported as 1000 lost messages).
-    """
-
-    def __init__(self) -> None:
-        self.last: dict[str, int] = {}
-        self.missing: dict[str, int] = {}
-        self._switched: set[str] = set()  # topics whose last step was to another writer
-
-    def see(self, topic: str, seq: int | None, publishers: Callable[[str], int]) -> None:
-        """Account for one message of ``topic`` with sequence number ``seq`` (None: the middleware gives none)."""
-        if seq is None:
-            return
-        last = self.last.get(topic)
-        self.last[topic] = seq
-        if last is None:
-            return
-        if seq <= last:
-            self._switched.add(topic)
-        elif seq == last + 1:
-            self._switched.discard(topic)
-        elif topic in self._switched:
-            self._switched.discard(topic)
-        elif publishers(topic) == 1:
-            self.missing[topic] = self.missing.get(topic, 0) + seq - last - 1
-
-
 class RecorderNode(Node):
     """Records the run's topics into one MCAP file."""
 
@@ -169,10 +134,8 @@ class RecorderNode(Node):
             text = p.read_text()
             self.writer.add_metadata(SCENARIO_METADATA_NAME, {"file": str(p), "parameters_yaml": text})
             self.writer.add_attachment(p.name, text.encode(), "application/yaml")
-        self.failed: dict[str, int] = {}
-        self.received: dict[str, int] = {}
+        self.account = LossAccount()  # written, failed writes and sequence gaps per topic
         self.latest: dict[str, bytes] = {}  # topic -> the newest message's CDR bytes (the runner's progress)
-        self.gaps = SequenceGaps()
         # topic -> [ns] system time the middleware received the last message handled on it
         self.last_received_by_topic: dict[str, int] = {}
         self._channels: set[str] = set()
@@ -217,7 +180,7 @@ class RecorderNode(Node):
             received = int(info.get("received_timestamp", 0)) if isinstance(info, dict) else 0
             sent = int(info.get("source_timestamp", 0)) if isinstance(info, dict) else 0
             if isinstance(info, dict):
-                self.gaps.see(topic, info.get("publication_sequence_number"), self.count_publishers)
+                self.account.gaps.see(topic, info.get("publication_sequence_number"), self.count_publishers)
             log_ns = received if received > 0 else now
             self.last_received_by_topic[topic] = log_ns
             self.latest[topic] = data
@@ -228,27 +191,31 @@ class RecorderNode(Node):
                     self._channels.add(topic)
                 self.writer.write(topic, data, log_ns, sent if sent > 0 else log_ns)
             except RecordingError as exc:  # e.g. disk full: say it once a second, keep the node (and file) alive
-                self.failed[topic] = self.failed.get(topic, 0) + 1
+                self.account.write_failed(topic)
                 self.get_logger().error(f"not recorded ({topic}): {exc}", throttle_duration_sec=1.0)
                 return
-            self.received[topic] = self.received.get(topic, 0) + 1
+            self.account.written(topic)
 
         return on_message
+
+    @property
+    def received(self) -> dict[str, int]:
+        """Topic -> messages written to the file."""
+        return self.account.received
+
+    @property
+    def gaps(self) -> SequenceGaps:
+        """The sequence-number gaps per topic."""
+        return self.account.gaps
 
     def close(self) -> str:
         """Close the file; return a one-line summary of counts and losses."""
         self.writer.close()
-        total = sum(self.received.values())
-        per = ", ".join(f"{t} {n}" for t, n in sorted(self.received.items()))
-        lost = self.lost_by_topic()
-        where = f" ({', '.join(f'{t} {n}' for t, n in sorted(lost.items()))})" if lost else ""
-        return f"wrote {total} messages to {self.path} ({per}); lost {sum(lost.values())}{where}"
+        return self.account.summary(self.path)
 
     def lost_by_topic(self) -> dict[str, int]:
         """Messages not in the file per topic: lost in transport (sequence gaps) or not written (e.g. disk full)."""
-        names = set(self.gaps.missing) | set(self.failed)
-        out = {t: self.gaps.missing.get(t, 0) + self.failed.get(t, 0) for t in names}
-        return {t: n for t, n in out.items() if n > 0}
+        return self.account.lost_by_topic()
 
 
 def main(args: list[str] | None = None) -> int:
