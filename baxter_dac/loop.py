@@ -25,7 +25,8 @@ robot or the simulator restarted) → HOLD, the trajectory re-anchored on the ne
 elapsed time it had reached; a position jump that ``jump_confirm_states`` states confirm (a
 restart whose clock did not go back) → HOLD at the new position, a lone jumped state is rejected;
 |e| > ``path_tolerance``, |q̇| > velocity limit, a joint saturated
-for ``saturation_timeout_s``, a non-finite law output → HOLD (at most ``max_reentries``
+for ``saturation_timeout_s``, a joint's torque oscillating between its limits
+(:mod:`baxter_dac.oscillation`), a non-finite law output → HOLD (at most ``max_reentries``
 re-entries per trajectory, then HOLD until a new trajectory). Every transition is reported
 once through :meth:`TrackingLoop.pop_events`.
 
@@ -46,6 +47,7 @@ import numpy as np
 from baxter_dac import params as P
 from baxter_dac.controllers.base import Controller
 from baxter_dac.execution_monitor import Execution, ExecutionMonitor
+from baxter_dac.oscillation import OscillationMonitor
 from baxter_dac.trajectory import JointTrajectory, _quintic_coeffs
 from baxter_model.errors import BaxterDacError, ConfigError, TrajectoryError
 from baxter_model.joints import N_JOINTS, Q_LOWER, Q_UPPER, QD_LIMITS, per_joint
@@ -111,6 +113,10 @@ class LoopConfig:
         check_torque_execution: HOLD when the arm's response shows that the torque commands are not
             executed as torques (:mod:`baxter_dac.execution_monitor`: a bridge that turns them into velocity
             commands, or a robot that ignores them); held until a new trajectory.
+        oscillation_swings: HOLD when a joint's torque reverses by ``oscillation_swing_fraction`` of its limit
+            this many times within ``oscillation_window_s`` (:mod:`baxter_dac.oscillation`; 0: off).
+        oscillation_window_s: [s] the window of that count.
+        oscillation_swing_fraction: the reversal that counts, as a fraction of the joint's torque limit.
 
     """
 
@@ -133,6 +139,9 @@ class LoopConfig:
     min_step_rate_hz: float = _default("supervisor.min_step_rate_hz")
     rate_window_s: float = _default("supervisor.rate_window_s")
     check_torque_execution: bool = _default("supervisor.check_torque_execution")
+    oscillation_swings: int = _default("supervisor.oscillation_swings")
+    oscillation_window_s: float = _default("supervisor.oscillation_window_s")
+    oscillation_swing_fraction: float = _default("supervisor.oscillation_swing_fraction")
 
     def __post_init__(self) -> None:
         """Check every value against its parameter's declaration (type, range, 7 per-joint values)."""
@@ -151,6 +160,8 @@ class LoopConfig:
         if np.any(arr <= 0):
             raise ConfigError(f"velocity_limits: expected 7 values > 0, got {arr.tolist()}")
         object.__setattr__(self, "velocity_limits", arr)
+        if self.oscillation_swings == 1:
+            raise ConfigError("oscillation_swings: expected 0 (off) or an integer >= 2, got 1")
 
     @classmethod
     def from_values(cls, values: Mapping[str, object]) -> LoopConfig:
@@ -318,6 +329,8 @@ class TrackingLoop:
         self.execution = (ExecutionMonitor(config.dt, controller.torque_limits) if config.check_torque_execution
                           else None)
         self._exec_primed = False  # the previous period sent a torque (its response can be judged)
+        self.oscillation = OscillationMonitor(config.oscillation_swing_fraction * controller.torque_limits,
+                                              config.oscillation_window_s, config.oscillation_swings)
         # The states are validated where they are converted (finite (7,) float64): the law's fast path.
         self._step = controller.law if controller.checks_output_finite else controller.step
 
@@ -598,6 +611,7 @@ class TrackingLoop:
         self._exec_primed = False
         if self.execution is not None:
             self.execution.reset()
+        self.oscillation.reset()
         self.ctrl.reset()  # adaptation reset: re-entry starts the law afresh from the measured state
         self.counts["holds"] += 1
         left = self.cfg.max_reentries - self._reentries
@@ -780,6 +794,11 @@ class TrackingLoop:
             if self._blend.done(now) and not self._rate_limited:
                 self.mode, self.reason, self._blend = Mode.ACTIVE, "tracking", None
                 self._event("info", "ACTIVE: back on the trajectory")
+        if self.oscillation.swings:
+            osc = self.oscillation.observe(now, tau)
+            if osc is not None:
+                self._enter_hold(now, osc.text, tracking=True, q=q)
+                return self._hold_period(now, self._state, True)
         if saturated.any():
             self._sat_since = np.where(saturated, np.minimum(self._sat_since, now), np.inf)
             if (now - self._sat_since >= cfg.saturation_timeout_s).any():

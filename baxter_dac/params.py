@@ -106,6 +106,15 @@ SUPERVISOR_PARAMS = [
     ParamSpec("supervisor.rate_window_s", "float", 0.5, "s", "window of supervisor.min_step_rate_hz", 0.05, 10.0),
     ParamSpec("supervisor.saturation_timeout_s", "float", 0.5, "s", "HOLD when a joint stays saturated this long",
               1e-3, 60.0),
+    ParamSpec("supervisor.oscillation_swings", "int", 4, "",
+              "HOLD when a joint's torque command reverses by supervisor.oscillation_swing_fraction of its limit "
+              "this many times within supervisor.oscillation_window_s (a limit cycle); 0 turns it off, 1 is "
+              "refused", 0, 1000),
+    ParamSpec("supervisor.oscillation_window_s", "float", 0.1, "s", "window of supervisor.oscillation_swings",
+              1e-3, 10.0),
+    ParamSpec("supervisor.oscillation_swing_fraction", "float", 1.5, "",
+              "a reversal of the torque command by this fraction of the joint's torque limit is one swing "
+              "(1.5: from the limit to half of it on the other side)", 0.05, 2.0),
     per_joint("supervisor.torque_rate_limit", [100, 100, 100, 100, 30, 30, 30], "N·m/s",
         "bound on dτ/dt while RECOVERING (re-entry after HOLD)", lo=1e-3, hi=1e6),
     ParamSpec("supervisor.settle_time_s", "float", 1.0, "s", "shortest blend from the measured state onto the "

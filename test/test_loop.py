@@ -643,3 +643,48 @@ def test_max_reentries_on_both_sides() -> None:
         if left:
             rig.active(int(np.ceil(rig.cfg.settle_time_s / rig.dt)) + 50)
     assert "no re-entry left" in " ".join(text for _, text in rig.loop.pop_events())
+
+
+class _Chatter(Controller):
+    """A PD, but W1 gets ±amp [N·m] alone, flipping every period (a limit cycle of the wrist's loop)."""
+
+    def __init__(self, amp: float) -> None:
+        super().__init__()
+        self.amp, self.k = amp, 0
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def law(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN201
+        self.k += 1
+        tau = 50.0 * (q_r - q) + 5.0 * (qd_r - qd)
+        tau[5] = self.amp if self.k % 2 else -self.amp  # the robot's gravity compensation holds the wrist
+        return tau
+
+
+@pytest.mark.parametrize("side", [1.0 - 0.05, 1.0 + 0.05])
+def test_a_torque_oscillating_between_its_limits_holds_with_that_reason(side: float) -> None:
+    """W1 flipping by the swing ×1.05 every period: HOLD naming the oscillation; by ×0.95: tracked, no HOLD."""
+    scen = Scenario.load(None, {})
+    swing = float(scen["supervisor.oscillation_swing_fraction"]) * TORQUE_LIMITS[5]  # [N·m]
+    h = Harness(controller=_Chatter(side * swing / 2))
+    h.run_until(1.0)
+    holds = [text for level, text in h.loop.pop_events() if text.startswith("HOLD")]
+    if side < 1.0:
+        assert holds == [], holds
+        return
+    assert holds and holds[0].startswith("HOLD: joint 6 oscillates"), holds
+    first = h.modes().index(Mode.HOLD)
+    window = float(scen["supervisor.oscillation_window_s"])
+    assert h.rows[first][0] <= window + 3 * h.dt  # within the window of the first swings (plus the first moves)
+    off = Harness({"supervisor.oscillation_swings": 0}, controller=_Chatter(side * swing / 2))
+    off.run_until(1.0)
+    assert Mode.HOLD not in off.modes(), off.loop.reason  # nothing else catches it: the check is the one that fired
+
+
+def test_oscillation_swings_of_one_is_refused() -> None:
+    """supervisor.oscillation_swings = 1 would hold on any reversal: refused by name; 0 and 2 are accepted."""
+    with pytest.raises(ConfigError, match="oscillation_swings: expected 0 .off. or an integer >= 2, got 1"):
+        LoopConfig(dt=0.01, oscillation_swings=1)
+    assert LoopConfig(dt=0.01, oscillation_swings=0).oscillation_swings == 0
+    assert LoopConfig(dt=0.01, oscillation_swings=2).oscillation_swings == 2
