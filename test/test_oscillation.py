@@ -150,13 +150,15 @@ def test_settings_are_refused_with_the_field_named(args: tuple, match: str) -> N
 def test_holds_iff_n_swings_of_at_least_the_threshold_fall_in_the_window(amp: float, n_swings: int,
                                                                           period: float) -> None:
     """A square wave of peak-to-peak amp·H: held iff amp >= 1 and N reversals fit within the window."""
-    assume(abs(amp - 1.0) > 1e-9 and abs((n_swings - 1) * period - WINDOW) > 1e-9)  # not within rounding of an edge
+    assume(abs(amp - 1.0) > 1e-9 and abs(amp - 2.0) > 1e-9
+           and abs((n_swings - 1) * period - WINDOW) > 1e-9)  # not within rounding of an edge
     mon = OscillationMonitor(H, WINDOW, n_swings)
     hits = _run(mon, _square(amp * H / 2, 30), period)
     expected = amp >= 1.0 and (n_swings - 1) * period < WINDOW
     assert bool(hits) == expected, (amp, n_swings, period, hits[:1])
     if hits:
-        assert hits[0][0] == n_swings + 2  # at the N-th swing, not before
+        first = 1 if amp >= 2.0 else 2  # the move that sets the direction: 0 → +amp·H/2 already, or the next one
+        assert hits[0][0] == n_swings + first  # at the N-th swing after it, not before
 
 
 def _recorded_chatter() -> tuple[np.ndarray, np.ndarray]:
