@@ -66,8 +66,8 @@ class OscillationMonitor:
 
     def reset(self) -> None:
         """Forget the history (after a HOLD: the law starts afresh)."""
-        self._hi: np.ndarray | None = None  # [N·m] (7,) highest command since the last reversal
-        self._lo = np.zeros(N_JOINTS)  # [N·m] (7,) lowest command since the last reversal
+        self._hi: np.ndarray | None = None  # [N·m] (7,) highest command since the last reversal (None: no command)
+        self._lo: np.ndarray | None = None  # [N·m] (7,) lowest command since the last reversal
         self._dir = np.zeros(N_JOINTS)  # +1 rising (a fall ends it), -1 falling, 0 not yet known
         self._times: list[list[float]] = [[] for _ in range(N_JOINTS)]  # [s] each joint's swings in the window
 

@@ -78,7 +78,9 @@ def test_the_account_sums_gaps_and_failed_writes_and_names_only_topics_that_lost
         acc.gaps.see("/js", seq, lambda _t: 1)
     acc.gaps.see("/ok", 1, lambda _t: 1)
     acc.gaps.see("/ok", 2, lambda _t: 1)
-    assert acc.lost_by_topic() == {"/js": 2, "/cmd": 2}
+    acc.write_failed("/one")  # exactly one lost: named too
+    assert acc.lost_by_topic() == {"/js": 2, "/cmd": 2, "/one": 1}
+    del acc.failed["/one"]
     assert acc.received == {"/js": 3, "/cmd": 1}
     assert acc.summary("/tmp/r.mcap") == ("wrote 4 messages to /tmp/r.mcap (/cmd 1, /js 3); "
                                          "lost 4 (/cmd 2, /js 2)")

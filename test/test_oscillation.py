@@ -51,7 +51,38 @@ def test_n_swings_hold_and_n_minus_one_do_not() -> None:
     v = found[0][1]
     assert (v.joint, v.swings) == (5, N)
     assert v.span_s == pytest.approx((N - 1) * 0.01)
-    assert v.text.startswith("joint 6 oscillates") and f"{N} times" in v.text and "15.0 N·m" in v.text
+    assert v.text.startswith("joint 6 oscillates") and f"{N} times in 30 ms" in v.text and "15.0 N·m" in v.text
+
+
+def test_a_first_swing_downwards_counts_as_one_upwards() -> None:
+    """The square wave starting negative: the same count, the N-th swing at the same index (rises set direction)."""
+    found = _run(OscillationMonitor(H, WINDOW, N), [-v for v in _square(H / 2, N + 2)], 0.01)
+    assert [k for k, _ in found] == [N + 2]
+
+
+def test_a_swing_exactly_window_s_old_has_left_the_window() -> None:
+    """Binary-exact times: 2 swings exactly window_s apart are not both in it; a hair closer they are."""
+    window = 0.25  # [s] exact in binary, as are the times below
+    mon = OscillationMonitor(H, window, 2)
+    assert _run(mon, _square(H / 2, 4), window) == []  # swings at 0.75 s and 1.0 s
+    mon = OscillationMonitor(H, window, 2)
+    assert _run(mon, _square(H / 2, 4), window - 2.0**-20)
+
+
+def test_a_monotonic_run_of_many_swings_is_no_swing() -> None:
+    """A torque that only rises (4·H in 10 ms) or only falls reverses nothing: no swing even with N = 2."""
+    ramp = list(np.linspace(0.0, 4 * H, 11))
+    assert _run(OscillationMonitor(H, WINDOW, 2), ramp, 0.001) == []
+    assert _run(OscillationMonitor(H, WINDOW, 2), [-v for v in ramp], 0.001) == []
+
+
+def test_the_trough_is_the_lowest_value_since_the_reversal() -> None:
+    """Ramps down past the reversal point and back up: the rise is measured from the true trough, not the turn."""
+    # +H, then down by H (the turn, at 0) and on to -H/2 in steps, then up to +H/2: a rise of H from the trough
+    # (from the turn it is H/2 only, no swing)
+    tri = [0.0, H, H / 2, 0.0, -H / 2, 0.0, H / 2]
+    found = _run(OscillationMonitor(H, WINDOW, 2), tri * 1, 0.01)
+    assert [k for k, _ in found] == [6]
 
 
 def test_a_reversal_just_below_the_swing_is_not_counted() -> None:

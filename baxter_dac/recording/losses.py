@@ -67,9 +67,8 @@ class LossAccount:
 
     def lost_by_topic(self) -> dict[str, int]:
         """Messages not in the file per topic (sequence gaps plus failed writes), only topics that lost some."""
-        names = set(self.gaps.missing) | set(self.failed)
-        out = {t: self.gaps.missing.get(t, 0) + self.failed.get(t, 0) for t in names}
-        return {t: n for t, n in out.items() if n > 0}
+        names = set(self.gaps.missing) | set(self.failed)  # each holds only counts > 0
+        return {t: self.gaps.missing.get(t, 0) + self.failed.get(t, 0) for t in names}
 
     def summary(self, path: Path | str) -> str:
         """The closing line: messages written per topic, then the losses per topic."""
