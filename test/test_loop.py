@@ -688,3 +688,184 @@ def test_oscillation_swings_of_one_is_refused() -> None:
         LoopConfig(dt=0.01, oscillation_swings=1)
     assert LoopConfig(dt=0.01, oscillation_swings=0).oscillation_swings == 0
     assert LoopConfig(dt=0.01, oscillation_swings=2).oscillation_swings == 2
+
+
+# ----- inhibits from several sources (set_inhibit): each transition, its reason and its one event -----
+def _events(rig: Rig) -> list[tuple[str, str]]:
+    return rig.loop.pop_events()
+
+
+def test_an_inhibit_while_tracking_holds_once_with_its_reason_and_a_warning() -> None:
+    """ACTIVE + inhibit: HOLD naming it, one 'warning' HOLD event; the same reason again changes nothing."""
+    rig = Rig().active()
+    _events(rig)
+    holds = rig.loop.counts["holds"]
+    rig.loop.set_inhibit("the robot reports disabled", rig.t)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason == "the robot reports disabled"
+    (level, text), = _events(rig)
+    assert level == "warning" and text.startswith("HOLD: the robot reports disabled; position hold")
+    assert rig.loop.counts["holds"] == holds + 1 and rig.loop.inhibited == {"robot": "the robot reports disabled"}
+    rig.loop.set_inhibit("the robot reports disabled", rig.t)  # a repeat: no event, no second hold
+    assert _events(rig) == [] and rig.loop.counts["holds"] == holds + 1
+
+
+def test_a_second_source_keeps_the_first_reason_and_lifting_them_in_turn_names_what_remains() -> None:
+    """Robot, then clock: the reason stays the robot's, 'inhibited: …' (info) logged; lift robot → clock's; lift clock → re-entry."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05}).active()
+    rig.loop.set_inhibit("robot off", rig.t, "robot")
+    _events(rig)
+    rig.loop.set_inhibit("clock coarse", rig.t, "clock")
+    assert _events(rig) == [("info", "inhibited: clock coarse")]
+    assert rig.loop.reason == "robot off" and list(rig.loop.inhibited) == ["robot", "clock"]
+    rig.loop.set_inhibit("robot off, again", rig.t, "robot")  # the first source's new text is the reason now
+    assert rig.loop.reason == "robot off, again" and _events(rig) == []
+    rig.loop.set_inhibit("clock coarser", rig.t, "clock")  # the second's new text is not
+    assert rig.loop.reason == "robot off, again" and _events(rig) == []
+    rig.loop.set_inhibit(None, rig.t, "robot")
+    assert _events(rig) == [("info", "inhibit lifted (robot off, again no longer holds)")]
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason == "clock coarser"
+    for _ in range(20):
+        rig.period()
+    assert rig.loop.mode == Mode.HOLD, "still inhibited by the clock"
+    rig.loop.set_inhibit(None, rig.t, "nobody")  # a source that set nothing: nothing happens
+    assert _events(rig) == [] and list(rig.loop.inhibited) == ["clock"]
+    rig.loop.set_inhibit(None, rig.t, "clock")
+    _events(rig)
+    assert rig.loop.inhibited == {}
+    rig.period()  # a fresh state after the lift, but the hold time starts at the lift
+    assert rig.loop.mode == Mode.HOLD
+    for _ in range(10):
+        rig.period()
+    assert rig.loop.mode == Mode.RECOVERING, rig.loop.reason
+
+
+def test_lifting_needs_a_state_received_after_the_lift() -> None:
+    """After the last inhibit is lifted no re-entry on the state held before it, however long the hold was."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05}).active()
+    rig.loop.set_inhibit("robot off", rig.t)
+    for _ in range(20):
+        rig.period()
+    rig.loop.set_inhibit(None, rig.t)
+    for _ in range(10):  # the clock runs, no new state
+        rig.t += rig.dt
+        rig.loop.update(rig.t)
+    assert rig.loop.mode == Mode.HOLD
+
+
+def test_inhibit_holds_do_not_use_up_the_re_entries() -> None:
+    """max_reentries = 0: five inhibit/lift cycles still re-enter each time (an inhibit is not a tracking fault)."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05, "supervisor.max_reentries": 0}).active(60)  # a whole rate window
+    for _ in range(5):
+        rig.loop.set_inhibit("robot off", rig.t)
+        rig.period()
+        rig.loop.set_inhibit(None, rig.t)
+        for _ in range(10):
+            rig.period()
+        assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
+
+
+def test_an_inhibit_in_idle_is_the_reason_and_lifting_it_restores_the_idle_reason() -> None:
+    """IDLE (no trajectory yet): the inhibit's text is the reason, logged once (info); lifted: IDLE's own again."""
+    scen = Scenario.load(None, {})
+    loop = TrackingLoop(make_controller("dac", scen), LoopConfig.from_values(scen.params))
+    idle = loop.reason
+    loop.set_inhibit("robot off", 0.0)
+    assert loop.mode == Mode.IDLE and loop.reason == "robot off"
+    assert loop.pop_events() == [("info", "inhibited: robot off")]
+    loop.set_inhibit("clock coarse", 0.0, "clock")
+    assert loop.reason == "robot off"
+    loop.set_inhibit(None, 0.0, "robot")
+    assert loop.reason == "clock coarse"
+    loop.set_inhibit(None, 0.0, "clock")
+    assert loop.mode == Mode.IDLE and loop.reason == idle
+
+
+# ----- a restart seen as a position jump (_confirm_jump): the count, the agreement, the HOLD it makes -----
+JUMP = np.array([0.5, 0, 0, 0, 0, 0, 0])  # [rad] S0 28.6°: far beyond 2 × 1.5 rad/s × 10 ms + 0.05 rad
+
+
+def _offer(rig: Rig, q: np.ndarray, dt: float | None = None) -> object:
+    """Offer ``q`` stamped at the clock advanced by ``dt`` (default one period), then run the period."""
+    rig.t += rig.dt if dt is None else dt
+    offer = rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)
+    rig.loop.update(rig.t)
+    return offer
+
+
+def test_a_jump_confirmed_by_n_states_is_a_restart_held_where_the_arm_now_is() -> None:
+    """jump_confirm_states - 1 jumped states rejected ('k of N'); the N-th: accepted, one warning, HOLD at it."""
+    rig = Rig(**{"supervisor.max_reentries": 0, "supervisor.hold_time_s": 0.05}).active(150)
+    n = rig.cfg.jump_confirm_states
+    _events(rig)
+    q_new = rig.q0 + JUMP
+    for k in range(1, n):
+        offer = _offer(rig, q_new)
+        assert offer.verdict is StateVerdict.JUMP and rig.loop.mode == Mode.ACTIVE
+        assert offer.text == (f"position jumped by 28.6° since the last accepted state ({k} of {n} states needed to "
+                              "take it as a robot restart)")
+    assert _offer(rig, q_new).accepted
+    assert _events(rig)[0] == ("warning", f"joint states restart: the position jumped by 28.6° and {n} states "
+                                          "confirm it; treated as a new robot session")
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason == "joint states restarted at another position"
+    out = rig.loop.update(rig.t)
+    np.testing.assert_allclose(out.command, q_new)  # held where the arm is now
+    for _ in range(60):  # not a tracking fault: re-entered although max_reentries = 0
+        _offer(rig, q_new)
+    assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
+
+
+def test_jumped_states_must_agree_with_each_other_and_be_newer() -> None:
+    """A second jumped state 0.2 rad from the first, or the first again with its stamp: the count starts over."""
+    rig = Rig().active(150)
+    q_new = rig.q0 + JUMP
+    assert "(1 of" in _offer(rig, q_new).text
+    assert "(1 of" in _offer(rig, q_new + np.array([0.2, 0, 0, 0, 0, 0, 0])).text  # disagrees in 10 ms
+    again = rig.loop.offer_state(q_new + np.array([0.2, 0, 0, 0, 0, 0, 0]), np.zeros(7), rig.t, rig.t)
+    assert "(1 of" in again.text  # the same stamp: not a confirmation
+    assert "(2 of" in _offer(rig, q_new + np.array([0.2, 0, 0, 0, 0, 0, 0])).text
+
+
+def test_a_jump_confirmed_during_a_hold_moves_the_hold_target() -> None:
+    """Inhibited (HOLD) when the restart is confirmed: the position hold moves to the new position, no new HOLD."""
+    rig = Rig().active(20)
+    rig.loop.set_inhibit("robot off", rig.t)
+    _offer(rig, rig.q0)
+    holds = rig.loop.counts["holds"]
+    q_new = rig.q0 + JUMP
+    for _ in range(rig.cfg.jump_confirm_states):
+        _offer(rig, q_new)
+    out = rig.loop.update(rig.t)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.counts["holds"] == holds
+    np.testing.assert_allclose(out.command, q_new)
+
+
+# ----- the clock's re-anchoring and the blend's end -----
+def test_a_clock_jump_early_in_the_trajectory_keeps_its_elapsed_time() -> None:
+    """0.3 s into the trajectory the clock jumps back by 0.2 s: the trajectory continues at 0.3 s, not later."""
+    rig = Rig().active(30)
+    elapsed = rig.t - rig.loop.traj_start
+    now = rig.t - 0.2
+    rig.loop.offer_state(rig.q0, np.zeros(7), now, now)
+    assert now - rig.loop.traj_start == pytest.approx(elapsed, abs=1e-12)
+
+
+def test_a_pending_trajectory_is_re_anchored_on_the_new_clock() -> None:
+    """A trajectory accepted before any state, then the clock jumps back: it starts on the new clock's 'now'."""
+    scen = Scenario.load(None, {})
+    loop = TrackingLoop(make_controller("dac", scen), LoopConfig.from_values(scen.params))
+    q0 = scen.trajectory().sample(0.0)[0]
+    loop.set_trajectory(JointTrajectory([0.0, 5.0], [q0, q0]), 0.0, 5.0)  # on receipt, at t = 5 s
+    loop.offer_state(q0, np.zeros(7), 1.0, 1.0)  # the clock restarted: t = 1 s
+    loop.update(1.0)
+    assert loop.mode == Mode.ACTIVE and loop.traj_start == 1.0
+
+
+def test_the_blend_ends_exactly_after_its_duration() -> None:
+    """Binary-exact periods (128 Hz): a re-entry's blend of settle_time_s = 1 s is RECOVERING for exactly 128 periods."""
+    rig = Rig(**{"control_rate_hz": 128.0, "supervisor.hold_time_s": 0.0625}).active(100)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.loop.set_inhibit(None, rig.t)
+    modes = [rig.period().supervisor for _ in range(200)]
+    assert modes.count(Mode.RECOVERING) == round(rig.cfg.settle_time_s * 128.0), modes.count(Mode.RECOVERING)
+    assert modes[-1] == Mode.ACTIVE
