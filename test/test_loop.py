@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -869,3 +871,56 @@ def test_the_blend_ends_exactly_after_its_duration() -> None:
     modes = [rig.period().supervisor for _ in range(200)]
     assert modes.count(Mode.RECOVERING) == round(rig.cfg.settle_time_s * 128.0), modes.count(Mode.RECOVERING)
     assert modes[-1] == Mode.ACTIVE
+
+
+# ----- a robot that executes the torque commands as velocities (baxter_bridge built with SAFE_CMD) -----
+class SafeCmdHarness(Harness):
+    """The sim's ``bridge_safe_cmd`` switched on at ``converting_from`` [s] of sim time.
+
+    TORQUE_MODE numbers are then executed as VELOCITY_MODE, as baxter_bridge's default build does; the arm is the
+    real MuJoCo one.
+    """
+
+    def __init__(self, overrides: dict | None = None, converting_from: float = 0.0) -> None:
+        super().__init__(overrides)
+        self.converting_from = converting_from
+
+    def period(self, **kw: bool) -> None:
+        self.sim.settings = dataclasses.replace(self.sim.settings,
+                                                bridge_safe_cmd=self.sim.time >= self.converting_from)
+        super().period(**kw)
+
+
+def _hold_events(h: Harness) -> list[tuple[str, str]]:
+    return [(lvl, text) for lvl, text in h.loop.pop_events() if text.startswith("HOLD")]
+
+
+def test_torques_executed_as_velocities_hold_with_that_cause_and_no_re_entry() -> None:
+    """SAFE_CMD from the start, 100 Hz: a HOLD names the bridge (a warning), 'execution' inhibited; no re-entry."""
+    h = SafeCmdHarness()
+    h.run_until(3.0)
+    holds = _hold_events(h)
+    named = [i for i, (_lvl, text) in enumerate(holds) if "is baxter_bridge built with SAFE_CMD?" in text]
+    assert named, holds
+    level, text = holds[named[0]]
+    assert level == "warning" and "commands are not executed as torques" in text and \
+        "no re-entry until a new trajectory" in text, holds
+    assert named[0] == len(holds) - 1  # nothing held after it: it never re-entered
+    assert "execution" in h.loop.inhibited and h.loop.mode == Mode.HOLD
+    assert set(h.modes()[-100:]) == {Mode.HOLD}
+
+
+@pytest.mark.parametrize("fault", ["stall", "path"])
+def test_without_the_execution_check_holds_work_alike(fault: str) -> None:
+    """supervisor.check_torque_execution off: a stall and a path-tolerance fault hold as usual (no monitor needed)."""
+    over = {"supervisor.check_torque_execution": False}
+    if fault == "path":
+        over.update({"supervisor.path_tolerance": [0.02] * 7, "gravity_compensation": False})
+    h = Harness(over)
+    h.run_until(1.0)
+    if fault == "stall":
+        h.run_until(1.5, offer=False, update=False)
+    h.run_until(2.0)
+    holds = _hold_events(h)
+    assert holds, h.loop.reason
+    assert ("no control step" in holds[0][1]) if fault == "stall" else ("off the reference" in holds[0][1]), holds
