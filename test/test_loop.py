@@ -924,3 +924,61 @@ def test_without_the_execution_check_holds_work_alike(fault: str) -> None:
     holds = _hold_events(h)
     assert holds, h.loop.reason
     assert ("no control step" in holds[0][1]) if fault == "stall" else ("off the reference" in holds[0][1]), holds
+
+
+# ----- what a HOLD says about re-entry, and when it may leave -----
+def _drift_off(rig: Rig, step: float = 0.02) -> None:
+    """Offer states drifting away from the reference by ``step`` [rad] a period on S0 until the loop holds."""
+    q = rig.q0.copy()
+    for _ in range(100):
+        q[0] += step
+        rig.period(q=q)
+        if rig.loop.mode == Mode.HOLD:
+            return
+    raise AssertionError(rig.loop.reason)
+
+
+def test_a_tracking_hold_says_whether_a_re_entry_is_left() -> None:
+    """max_reentries = 1: the first path fault says 're-entering when fresh states arrive', the second 'no re-entry left'."""
+    rig = Rig(**{"supervisor.max_reentries": 1, "supervisor.hold_time_s": 0.05,
+                 "supervisor.check_torque_execution": False}).active(60)
+    _events(rig)
+    _drift_off(rig)
+    (level, text), = [e for e in _events(rig) if e[1].startswith("HOLD")]
+    assert level == "error" and text.endswith("; re-entering when fresh states arrive"), text
+    for _ in range(60):
+        rig.period()
+    assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
+    _events(rig)
+    _drift_off(rig)
+    (level, text), = [e for e in _events(rig) if e[1].startswith("HOLD")]
+    assert level == "error" and text.endswith("; no re-entry left: holding until a new trajectory"), text
+
+
+def test_a_hold_waits_for_a_state_received_after_the_fault() -> None:
+    """hold_time_s of one period: no re-entry on the last state from before the fault, though it is still fresh."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.01, "supervisor.check_torque_execution": False}).active(60)
+    q = rig.q0.copy()
+    while rig.loop.mode != Mode.HOLD:  # each state received 4 ms before the period that judges it
+        q[0] += 0.02
+        rig.t += rig.dt
+        rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)
+        rig.loop.update(rig.t + 0.004)
+    for k in (2, 3, 4):  # 20–40 ms on, no new state: the hold time is over, the last state within state_timeout_s
+        rig.loop.update(rig.t + 0.01 * k)
+    assert rig.loop.mode == Mode.HOLD, rig.loop.reason
+    rig.t += 0.04
+    rig.period(q=q)  # a state received after the fault
+    assert rig.loop.mode == Mode.RECOVERING, rig.loop.reason
+
+
+def test_one_clock_jump_during_another_hold_is_one_hold_and_no_second_source_warning() -> None:
+    """HOLD for an inhibit, then the clock jumps back once: a clock HOLD, not 'more than one clock source'."""
+    rig = Rig().active(20)
+    rig.loop.set_inhibit("robot off", rig.t)
+    _events(rig)
+    rig.t -= 1.0
+    rig.loop.offer_state(rig.q0, np.zeros(7), rig.t, rig.t)
+    texts = [t for _lvl, t in _events(rig)]
+    assert any(t.startswith("HOLD: the clock jumped back by 1.000 s") for t in texts), texts
+    assert not any("more than one clock source" in t for t in texts), texts
