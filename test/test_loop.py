@@ -982,3 +982,23 @@ def test_one_clock_jump_during_another_hold_is_one_hold_and_no_second_source_war
     texts = [t for _lvl, t in _events(rig)]
     assert any(t.startswith("HOLD: the clock jumped back by 1.000 s") for t in texts), texts
     assert not any("more than one clock source" in t for t in texts), texts
+
+
+def test_the_blend_offset_is_a_quintic_whose_derivatives_are_its_rates() -> None:
+    """_Blend: starts at (Δq, Δq̇, 0), ends at rest at T; od and odd are the time derivatives of o (central diff.)."""
+    from baxter_dac.loop import _Blend
+
+    rng = np.random.default_rng(3)
+    dq, dqd = rng.uniform(-0.5, 0.5, 7), rng.uniform(-1.0, 1.0, 7)
+    b = _Blend(dq, dqd, 2.0, 1.5)
+    o, od, odd = b.offset(2.0)
+    np.testing.assert_allclose(o, dq, atol=1e-12)
+    np.testing.assert_allclose(od, dqd, atol=1e-12)
+    np.testing.assert_allclose(odd, 0.0, atol=1e-12)
+    for part in b.offset(3.5) + b.offset(9.0):  # at T and after: at rest
+        np.testing.assert_allclose(part, 0.0, atol=1e-9)
+    h = 1e-5  # [s]
+    for t in (2.3, 2.75, 3.2):
+        (o0, od0, odd0), (o1, od1, _), (o2, od2, _) = b.offset(t), b.offset(t - h), b.offset(t + h)
+        np.testing.assert_allclose(od0, (o2 - o1) / (2 * h), rtol=1e-6, atol=1e-8)
+        np.testing.assert_allclose(odd0, (od2 - od1) / (2 * h), rtol=1e-6, atol=1e-6)
