@@ -999,6 +999,83 @@ def test_the_blend_offset_is_a_quintic_whose_derivatives_are_its_rates() -> None
         np.testing.assert_allclose(part, 0.0, atol=1e-9)
     h = 1e-5  # [s]
     for t in (2.3, 2.75, 3.2):
-        (o0, od0, odd0), (o1, od1, _), (o2, od2, _) = b.offset(t), b.offset(t - h), b.offset(t + h)
+        (_o0, od0, odd0), (o1, od1, _), (o2, od2, _) = b.offset(t), b.offset(t - h), b.offset(t + h)
         np.testing.assert_allclose(od0, (o2 - o1) / (2 * h), rtol=1e-6, atol=1e-8)
         np.testing.assert_allclose(odd0, (od2 - od1) / (2 * h), rtol=1e-6, atol=1e-6)
+
+
+# ----- the HOLD's own output: its target, its stamp, its end -----
+def test_a_hold_without_a_target_sends_nothing_then_holds_the_first_state_after_the_fault() -> None:
+    """Clock jump (no target): the state that came with it is the target (q, not q̇), with its stamp; it stays put."""
+    rig = Rig().active(150)
+    now = rig.t - 1.0
+    q1, qd1 = rig.q0 + 0.01, np.full(7, 0.3)
+    out = rig.loop.update(now)  # the jump seen before any state of the new session: nothing to hold yet
+    assert rig.loop.mode == Mode.HOLD and out.mode is None and out.supervisor == Mode.HOLD
+    np.testing.assert_array_equal(out.command, np.zeros(7))
+    rig.loop.offer_state(q1, qd1, now, now)  # received at the fault's time: after it, as far as the clock tells
+    out = rig.loop.update(now)
+    assert out.mode == "position" and out.stamp == now
+    np.testing.assert_array_equal(out.command, q1)
+    for k in range(1, 5):  # the arm drifts while held: the target does not follow it
+        rig.loop.offer_state(q1 + 0.001 * k, qd1, now + 0.01 * k, now + 0.01 * k)
+        out = rig.loop.update(now + 0.01 * k)
+        np.testing.assert_array_equal(out.command, q1)
+
+
+def test_hold_target_is_clipped_to_both_joint_limits() -> None:
+    """A target below a joint's lower limit and one above another's upper: each held at its limit, the rest as is."""
+    from baxter_model.joints import Q_LOWER, Q_UPPER
+
+    rig = Rig().active(20)
+    rig.loop.set_inhibit("robot off", rig.t)
+    target = rig.q0.copy()
+    target[2], target[5] = Q_LOWER[2] - 0.01, Q_UPPER[5] + 0.01
+    rig.loop._hold_q = target  # an arm measured past its soft limits (a state that far would be a jump here)
+    out = rig.loop.update(rig.t)
+    assert out.mode == "position" and out.command[2] == Q_LOWER[2] and out.command[5] == Q_UPPER[5]
+    np.testing.assert_array_equal(np.delete(out.command, [2, 5]), np.delete(target, [2, 5]))
+
+
+def test_the_hold_time_on_both_sides() -> None:
+    """Binary-exact periods (128 Hz): after the lift the loop holds exactly hold_time_s × rate periods, then re-enters."""
+    rate = 128.0
+    rig = Rig(**{"control_rate_hz": rate, "supervisor.hold_time_s": 0.25}).active(100)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.loop.set_inhibit(None, rig.t)
+    modes = [rig.period().supervisor for _ in range(100)]
+    assert modes.index(Mode.RECOVERING) == round(0.25 * rate) - 1, modes.index(Mode.RECOVERING)
+
+
+def test_a_joint_saturated_after_a_re_entry_still_holds_after_the_timeout() -> None:
+    """The saturation timer starts over at a re-entry and still works: a joint saturated from then on holds."""
+    rig = Rig(**{"controller.torque_limits": [0.05] * 7, "supervisor.hold_time_s": 0.05,
+                 "supervisor.check_torque_execution": False}).active(60)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.loop.set_inhibit(None, rig.t)
+    q = rig.q0 + 0.06  # within the path tolerance and the jump bound, far enough for a 0.05 N·m law to saturate
+    while rig.loop.mode == Mode.HOLD:
+        rig.period(q=q)
+    # the blend brings the reference from q back to the trajectory, then the law saturates for the timeout
+    for _ in range(int((rig.cfg.settle_time_s + rig.cfg.saturation_timeout_s + 0.5) / rig.dt)):
+        rig.period(q=q)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert rig.loop.mode == Mode.HOLD and "saturated for" in rig.loop.reason, rig.loop.reason
+
+
+def test_states_stamped_a_period_and_more_before_receipt_are_each_stepped_after_a_re_entry() -> None:
+    """Stamps 15 ms behind the clock: after a re-entry every new state is stepped (the stamp, not receipt, is kept)."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05}).active(60)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.loop.set_inhibit(None, rig.t)
+    stepped = []
+    for _ in range(20):
+        rig.t += rig.dt
+        rig.loop.offer_state(rig.q0, np.zeros(7), rig.t - 0.015, rig.t)
+        stepped.append(rig.loop.update(rig.t).stepped)
+    first = stepped.index(True)
+    assert all(stepped[first:]), stepped
