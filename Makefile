@@ -4,7 +4,7 @@ BIN := $(VENV)/bin
 SCENARIO ?=
 OUT ?= runs/demo
 
-.PHONY: setup demo simulate test test-fast lint mutation clean
+.PHONY: setup demo simulate test test-fast lint mutation mutation-module clean
 
 setup:
 	@bash scripts/setup.sh
@@ -28,6 +28,13 @@ MUTANTS ?=
 mutation: setup
 	@start=$$(date +%s); $(BIN)/mutmut run --max-children 2 $(MUTANTS) && \
 	$(BIN)/python scripts/mutation_summary.py docs/mutation.md --seconds $$(( $$(date +%s) - start ))
+
+# One module's mutants judged by its own tests (much faster for the loop, the laws and the trajectory):
+#   make mutation-module MUTANTS='baxter_dac.loop*' TESTS=test_loop
+TESTS ?=
+mutation-module: setup
+	@scripts/mutate_module.sh '$(MUTANTS)' '$(TESTS)' && \
+	$(BIN)/python scripts/mutation_summary.py docs/mutation.md
 
 lint: setup
 	$(BIN)/ruff check .

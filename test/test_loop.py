@@ -335,10 +335,12 @@ def test_hold_target_stays_within_the_joint_limits() -> None:
     q, qd = h.sim.measure()
     q_out = q.copy()
     q_out[5] = Q_UPPER[5] + 0.01
-    h.loop.offer_state(q_out, qd, h.sim.time + 1e-3, h.sim.time + 1e-3)
-    h.loop.set_inhibit("test", h.sim.time + 1e-3)
-    out = h.loop.update(h.sim.time + 1e-3)
-    assert out.mode == "position" and out.command[5] <= Q_UPPER[5]
+    # that far from the last state it is a jump: taken once jump_confirm_states states agree (a restart there)
+    for k in range(1, h.loop.cfg.jump_confirm_states + 1):
+        offer = h.loop.offer_state(q_out, qd, h.sim.time + 1e-3 * k, h.sim.time + 1e-3 * k)
+    assert offer.accepted, offer
+    out = h.loop.update(h.sim.time + 1e-3 * k)
+    assert out.mode == "position" and out.command[5] == Q_UPPER[5]
 
 
 def test_late_first_point_too_far_to_reach_in_time_is_blended_in() -> None:
