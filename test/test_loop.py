@@ -1081,3 +1081,64 @@ def test_states_stamped_a_period_and_more_before_receipt_are_each_stepped_after_
         stepped.append(rig.loop.update(rig.t).stepped)
     first = stepped.index(True)
     assert all(stepped[first:]), stepped
+
+
+# ----- set_trajectory's rules on both sides, with the line each case gives -----
+def _idle_loop(**overrides: object) -> TrackingLoop:
+    scen = Scenario.load(None, dict(overrides))
+    return TrackingLoop(make_controller("dac", scen), LoopConfig.from_values(scen.params))
+
+
+TRAJ_3S = JointTrajectory([0.0, 3.0], [np.zeros(7), np.zeros(7)])
+
+
+@pytest.mark.parametrize(("start_s", "now", "line"), [
+    (0.0, 5.0, "trajectory accepted: 2 points, 3.00 s, starts at t=5.000 s"),  # on receipt: now
+    (3.5, 5.0, "trajectory accepted: 2 points, 3.00 s, starts at t=3.500 s (1.500 s in the past: from the current "
+               "point)"),
+    (5.0, 8.0, "trajectory accepted: 2 points, 3.00 s, starts at t=5.000 s (3.000 s in the past: from the current "
+               "point)"),  # ends exactly now: still accepted
+    (64.0, 4.0, "trajectory accepted: 2 points, 3.00 s, starts at t=64.000 s"),  # exactly max_start_delay_s ahead
+])
+def test_accepted_trajectories_say_when_they_start(start_s: float, now: float, line: str) -> None:
+    """Start on receipt, in the past, ending exactly now, exactly max_start_delay_s ahead: accepted, with that line."""
+    loop = _idle_loop()
+    assert loop.set_trajectory(TRAJ_3S, start_s, now) == line
+    assert loop.reason == "trajectory accepted, waiting for a fresh joint state to start it"
+
+
+@pytest.mark.parametrize(("start_s", "now", "message"), [
+    (64.0 + 1e-9, 4.0, "header.stamp: starts 60.0 s in the future (more than supervisor.max_start_delay_s = 60 s)"),
+    (5.0, 8.0 + 1e-9, "header.stamp: the trajectory ended 0.000 s ago (start + last time_from_start is in the past)"),
+    (5.0, 9.5, "header.stamp: the trajectory ended 1.500 s ago (start + last time_from_start is in the past)"),
+])
+def test_trajectories_starting_too_late_or_ended_are_refused_just_outside(start_s: float, now: float,
+                                                                           message: str) -> None:
+    """Just beyond max_start_delay_s, or ended a hair ago: refused with the reason, exactly."""
+    with pytest.raises(TrajectoryError) as err:
+        _idle_loop().set_trajectory(TRAJ_3S, start_s, now)
+    assert str(err.value) == message
+
+
+def test_set_trajectory_refuses_other_types_by_name_and_keeps_an_inhibits_reason() -> None:
+    """A dict is refused naming its type; accepted while inhibited, the reason stays the inhibit's."""
+    loop = _idle_loop()
+    with pytest.raises(TrajectoryError, match="^trajectory: expected a JointTrajectory, got dict$"):
+        loop.set_trajectory({"points": []}, 0.0, 1.0)  # type: ignore[arg-type]
+    loop.set_inhibit("robot off", 1.0)
+    loop.set_trajectory(TRAJ_3S, 0.0, 1.0)
+    assert loop.reason == "robot off"
+
+
+def test_a_new_trajectory_lifts_the_execution_inhibit_and_the_loop_re_enters() -> None:
+    """HOLD by the execution check: a new (not internal) trajectory lifts it; the loop runs on and re-enters."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05}).active(60)
+    rig.loop.set_inhibit("commands are not executed as torques", rig.t, "execution")
+    rig.period()
+    rig.loop.set_trajectory(JointTrajectory([0.0, 60.0], [rig.q0, rig.q0]), 0.0, rig.t, internal=True)
+    assert "execution" in rig.loop.inhibited  # the action server's own hold does not lift it
+    rig.loop.set_trajectory(JointTrajectory([0.0, 60.0], [rig.q0, rig.q0]), 0.0, rig.t)
+    assert rig.loop.inhibited == {}
+    for _ in range(20):
+        rig.period()
+    assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
