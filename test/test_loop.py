@@ -1142,3 +1142,56 @@ def test_a_new_trajectory_lifts_the_execution_inhibit_and_the_loop_re_enters() -
     for _ in range(20):
         rig.period()
     assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
+
+
+# ----- offer_state: a stamp sequence that restarts, the exact edges -----
+@pytest.mark.parametrize(("gap_scale", "restart"), [(1 - EPS, False), (1 + EPS, True)])
+def test_older_stamps_after_state_timeout_are_a_new_session_on_both_sides(gap_scale: float, restart: bool) -> None:
+    """An older stamp state_timeout_s after the last state: OLDER just inside, a new session just beyond.
+
+    The restart: one warning, HOLD 'joint-state stamps restarted' (a warning), held at the new state.
+    """
+    rig = Rig().active(150)
+    _events(rig)
+    last = rig.t
+    now = last + rig.cfg.state_timeout_s * gap_scale
+    q_new = rig.q0 + 0.01
+    offer = rig.loop.offer_state(q_new, np.zeros(7), 0.5, now)
+    if not restart:
+        assert offer.verdict is StateVerdict.OLDER and rig.loop.mode == Mode.ACTIVE
+        return
+    assert offer.accepted
+    events = _events(rig)
+    assert events[0] == ("warning", f"joint states restart at stamp 0.500 s (last was {last:.3f} s): treated as a new "
+                                    "robot session")
+    assert events[1][0] == "warning" and events[1][1].startswith("HOLD: joint-state stamps restarted; ")
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason == "joint-state stamps restarted"
+    out = rig.loop.update(now)
+    np.testing.assert_array_equal(out.command, q_new)
+
+
+def test_a_restart_of_the_stamps_during_a_hold_moves_the_target() -> None:
+    """Already holding when the stamps restart: the hold's target becomes the new session's position."""
+    rig = Rig().active(150)
+    rig.loop.set_inhibit("robot off", rig.t)
+    now = rig.t + 0.2
+    q_new = rig.q0 + 0.01
+    assert rig.loop.offer_state(q_new, np.zeros(7), 0.5, now).accepted
+    np.testing.assert_array_equal(rig.loop.update(now).command, q_new)
+
+
+def test_a_stamp_exactly_future_tolerance_ahead_is_taken() -> None:
+    """Binary-exact: a stamp exactly future_tolerance_s (2⁻⁶ s here) ahead of the clock is accepted."""
+    rig = Rig(**{"supervisor.future_tolerance_s": 2.0**-6}).active(20)
+    now = 1.5
+    assert rig.loop.offer_state(rig.q0, np.zeros(7), now + 2.0**-6, now).accepted
+
+
+def test_two_publishers_of_one_stamp_are_named() -> None:
+    """The same stamp with other values: CONFLICT, the text naming two publishers; the first state stays."""
+    rig = Rig().active(20)
+    offer = rig.loop.offer_state(rig.q0 + 0.01, np.zeros(7), rig.t, rig.t)
+    assert offer.verdict is StateVerdict.CONFLICT
+    assert offer.text == (f"stamp {rig.t:.3f} s repeats the last state's with other values (two publishers of the "
+                          "joint states?)")
+    np.testing.assert_array_equal(rig.loop.measured[0], rig.q0)
