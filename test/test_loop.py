@@ -1195,3 +1195,94 @@ def test_two_publishers_of_one_stamp_are_named() -> None:
     assert offer.text == (f"stamp {rig.t:.3f} s repeats the last state's with other values (two publishers of the "
                           "joint states?)")
     np.testing.assert_array_equal(rig.loop.measured[0], rig.q0)
+
+
+# ----- the jump bound per joint, clock jumps' lines, how tracking starts -----
+@pytest.mark.parametrize(("joint", "scale", "jumped"), [(0, 1 - EPS, False), (0, 1 + EPS, True), (0, -(1 + EPS), True),
+                                                        (5, 1 - EPS, False), (5, 1 + EPS, True)])
+def test_the_jump_bound_per_joint_on_both_sides(joint: int, scale: float, jumped: bool) -> None:
+    """A move of 2 × velocity limit × Δstamp + jump_tolerance_rad (S0: 1.5 rad/s, W1: 4 rad/s), either way."""
+    rig = Rig().active(20)
+    bound = 2.0 * rig.cfg.velocity_limits[joint] * rig.dt + rig.cfg.jump_tolerance_rad  # [rad]
+    q = rig.q0.copy()
+    q[joint] += scale * bound
+    rig.t += rig.dt
+    offer = rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)
+    assert (offer.verdict is StateVerdict.JUMP) is jumped, offer
+
+
+def test_clock_jumps_give_their_lines_once_each() -> None:
+    """IDLE: a warning line; tracking: a HOLD (a warning, not a tracking error); a 2nd jump in it: 'more than one'."""
+    loop = _idle_loop()
+    loop.update(5.0)
+    loop.update(4.0)
+    assert loop.pop_events() == [("warning", "the clock jumped back by 1.000 s (robot or simulator restart)")]
+    rig = Rig().active(150)
+    _events(rig)
+    rig.loop.update(rig.t - 0.5)
+    (level, text), = _events(rig)
+    assert level == "warning" and text.startswith("HOLD: the clock jumped back by 0.500 s (robot or simulator "
+                                                  "restart); position hold"), text
+    rig.loop.update(rig.t - 1.0)
+    assert _events(rig) == [("warning", "the clock jumped back again during the hold: more than one clock source "
+                                        "(two /clock publishers?); holding until it runs steadily")]
+
+
+def test_a_forward_clock_jump_in_a_hold_of_another_cause_runs_the_trajectory_on() -> None:
+    """HOLD for an inhibit, the clock 1 s ahead: the trajectory time runs on with the clock (no clock fault here)."""
+    rig = Rig().active(50)
+    rig.loop.set_inhibit("robot off", rig.t)
+    elapsed = rig.t - rig.loop.traj_start
+    rig.loop.update(rig.t + 1.0)
+    assert rig.t + 1.0 - rig.loop.traj_start == pytest.approx(elapsed + 1.0)
+
+
+def test_tracking_starts_active_with_reason_tracking_or_blends_with_an_info_line() -> None:
+    """At the reference: ACTIVE, reason 'tracking'; a first point 0.1 rad off at t = 0: RECOVERING, an info line."""
+    rig = Rig()
+    rig.period()
+    assert rig.loop.mode == Mode.ACTIVE and rig.loop.reason == "tracking"
+    far = _idle_loop()
+    q0 = Scenario.load(None, {}).trajectory().sample(0.0)[0]
+    far.set_trajectory(JointTrajectory([0.0, 60.0], [q0 + 0.1, q0 + 0.1]), 0.0, 1.0)
+    far.offer_state(q0, np.zeros(7), 1.0, 1.0)
+    far.update(1.0)
+    assert far.mode == Mode.RECOVERING
+    assert ("info", "RECOVERING: blending onto the trajectory over 1.00 s (max offset 5.73°)") in far.pop_events()
+
+
+def test_the_torque_rate_limit_starts_from_zero_after_a_hold_and_from_the_last_torque_on_a_new_trajectory() -> None:
+    """Re-entry after a HOLD: the first torque within rate·dt of 0; a far new trajectory while tracking: of the last."""
+    rig = Rig(**{"supervisor.hold_time_s": 0.05, "supervisor.check_torque_execution": False}).active(60)
+    q = rig.q0 + 0.05  # off the reference: the law pushes
+    for _ in range(20):
+        last = rig.period(q=q)
+    assert np.abs(last.command).max() > 0.5
+    step = rig.cfg.torque_rate_limit * rig.dt  # [N·m] (7,)
+    rig.loop.set_trajectory(JointTrajectory([0.0, 60.0], [rig.q0 - 0.1, rig.q0 - 0.1]), 0.0, rig.t)
+    first = rig.period(q=q)
+    assert first.supervisor == Mode.RECOVERING
+    assert np.all(np.abs(first.command - last.command) <= step + 1e-12)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period(q=q)
+    rig.loop.set_inhibit(None, rig.t)
+    out = rig.period(q=q)
+    while out.supervisor == Mode.HOLD:
+        out = rig.period(q=q)
+    assert np.all(np.abs(out.command) <= step + 1e-12), out.command
+
+
+def test_a_late_first_point_within_reach_is_joined_from_the_arm() -> None:
+    """First point at t = 0.5 s, 0.3 rad away on S0 (peak speed below the limit, above it × the limit): joined, no warning."""
+    loop = _idle_loop()
+    q0 = Scenario.load(None, {}).trajectory().sample(0.0)[0]
+    far = q0.copy()
+    far[0] += 0.3
+    traj = JointTrajectory([0.5, 60.0], [far, far])
+    ratio = traj.with_start(q0).peak_speeds() / loop.cfg.velocity_limits
+    assert ratio.max() < 1.0 < (ratio * loop.cfg.velocity_limits ** 2).max()  # the case that tells / from ×
+    loop.set_trajectory(traj, 0.0, 1.0)
+    loop.offer_state(q0, np.zeros(7), 1.0, 1.0)
+    loop.update(1.0)
+    assert loop.mode == Mode.ACTIVE
+    assert not any("too far" in t for _lvl, t in loop.pop_events())
