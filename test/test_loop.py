@@ -1286,3 +1286,42 @@ def test_a_late_first_point_within_reach_is_joined_from_the_arm() -> None:
     loop.update(1.0)
     assert loop.mode == Mode.ACTIVE
     assert not any("too far" in t for _lvl, t in loop.pop_events())
+
+
+# ----- update's own HOLD lines: the stall, the stale state, the starved loop -----
+def test_the_stall_hold_names_its_length_and_holds_the_fresh_state() -> None:
+    """A fresh state after a 150 ms pause of the loop: 'no control step for 0.150 s', a warning, held at that state."""
+    rig = Rig().active(60)
+    _events(rig)
+    rig.t += 0.15
+    q = rig.q0 + 0.01
+    rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)
+    out = rig.loop.update(rig.t)
+    (level, text), = _events(rig)
+    assert level == "warning" and text.startswith(
+        f"HOLD: no control step for 0.150 s (> supervisor.gap_s = {rig.cfg.gap_s:g} s); "), text
+    assert out.mode == "position"
+    np.testing.assert_array_equal(out.command, q)
+
+
+def test_the_stale_state_hold_names_the_age_in_ms() -> None:
+    """No state for 60 ms: 'no valid joint state for 60 ms (> state_timeout_s = 50 ms)', a warning."""
+    rig = Rig().active(60)
+    _events(rig)
+    rig.loop.update(rig.t + 0.06)
+    (level, text), = _events(rig)
+    assert level == "warning" and text.startswith("HOLD: no valid joint state for 60 ms (> state_timeout_s = 50 ms); ")
+
+
+def test_a_state_counts_once_for_the_step_rate_however_many_periods_use_it() -> None:
+    """Updates at 100 Hz with a new state every 2nd period (50 Hz < 60 Hz): HOLD for the rate, not hidden by repeats."""
+    rig = Rig(**{"supervisor.check_torque_execution": False}).active(60)
+    for k in range(100):
+        rig.t += rig.dt
+        if k % 2 == 0:
+            rig.loop.offer_state(rig.q0, np.zeros(7), rig.t, rig.t)
+        rig.loop.update(rig.t)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("the law ran on "), rig.loop.reason
+    assert "new states per second" in rig.loop.reason and "supervisor.min_step_rate_hz" in rig.loop.reason
