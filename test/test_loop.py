@@ -1325,3 +1325,27 @@ def test_a_state_counts_once_for_the_step_rate_however_many_periods_use_it() -> 
             break
     assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("the law ran on "), rig.loop.reason
     assert "new states per second" in rig.loop.reason and "supervisor.min_step_rate_hz" in rig.loop.reason
+
+
+def test_a_late_first_point_just_out_of_reach_is_blended_with_a_warning_and_activation_is_logged() -> None:
+    """Peak speed 1.5× the limit to the first point at t = 0.5 s: the warning names joint and distance; else 'ACTIVE'."""
+    q0 = Scenario.load(None, {}).trajectory().sample(0.0)[0]
+    probe = q0.copy()
+    probe[2] += 0.1
+    loop = _idle_loop()
+    r0 = (JointTrajectory([0.5, 60.0], [probe, probe]).with_start(q0).peak_speeds() / loop.cfg.velocity_limits)[2]
+    far = q0.copy()
+    far[2] += 0.1 * 1.5 / r0  # the peak speed scales with the distance: 1.5× the limit
+    loop.set_trajectory(JointTrajectory([0.5, 60.0], [far, far]), 0.0, 1.0)
+    loop.offer_state(q0, np.zeros(7), 1.0, 1.0)
+    loop.update(1.0)
+    events = loop.pop_events()
+    assert events[0] == ("warning", f"trajectory: its first point is {np.degrees(far[2] - q0[2]):.1f}° from joint 3, "
+                                    "too far to reach by t = 0.500 s within the velocity limits; blending onto it "
+                                    "instead"), events
+    assert loop.mode == Mode.RECOVERING
+    near = _idle_loop()
+    near.set_trajectory(JointTrajectory([0.0, 60.0], [q0, q0]), 0.0, 1.0)
+    near.offer_state(q0, np.zeros(7), 1.0, 1.0)
+    near.update(1.0)
+    assert near.pop_events() == [("info", "ACTIVE: tracking the trajectory")]
