@@ -99,7 +99,8 @@ def _check_command(cmd: str) -> str | None:
         return None
     if prog == "make":
         targets = re.findall(r"^([\w-]+):", (ROOT / "Makefile").read_text(), re.M)
-        return None if all(t in targets for t in words[1:]) else f"no make target {words[1:]}"
+        goals = [w for w in words[1:] if "=" not in w]  # VAR=value words set make variables
+        return None if goals and all(t in targets for t in goals) else f"no make target {words[1:]}"
     if prog.endswith("python") and words[1:3] == ["-m", "pytest"]:
         return None if all((ROOT / w).exists() for w in words[3:] if w.startswith("test/")) else "no such test file"
     if prog in ("cp", "cd", "mkdir") or prog.endswith("/python"):

@@ -156,13 +156,14 @@ def test_reset_forgets_the_history_and_off_never_holds() -> None:
     assert _run(mon, values, 0.01) == []
     mon.reset()
     assert _run(mon, [values[-1] * -1.0], 0.01, t0=1.0) == []  # would have been the N-th swing
+    assert OscillationMonitor(0.5, WINDOW, N).swing_nm.tolist() == [0.5] * 7  # any swing > 0 is a setting
     off = OscillationMonitor(H, WINDOW, 0)
     assert not off.enabled and _run(off, _square(H, 50), 0.01) == []
 
 
 @pytest.mark.parametrize(("args", "match"), [
     ((0.0, WINDOW, N), "swing_nm: expected 7 values > 0"),
-    (([H] * 6, WINDOW, N), "expected 7 values"),
+    (([H] * 6, WINDOW, N), "^swing_nm: expected 7 values"),
     ((H, 0.0, N), "window_s: expected a finite value > 0"),
     ((H, float("nan"), N), "window_s"),
     ((H, WINDOW, 1), "swings: expected 0 .off. or an integer >= 2, got 1"),
