@@ -29,12 +29,12 @@ mutation: setup
 	@start=$$(date +%s); $(BIN)/mutmut run --max-children 2 $(MUTANTS) && \
 	$(BIN)/python scripts/mutation_summary.py docs/mutation.md --seconds $$(( $$(date +%s) - start ))
 
-# One module's mutants judged by its own tests (much faster for the loop, the laws and the trajectory):
+# One module's mutants judged by its own tests (much faster for the loop, the laws and the trajectory); its counts:
+# `mutmut results --all true` (docs/mutation.md's table is kept by hand from such runs: see there why).
 #   make mutation-module MUTANTS='baxter_dac.loop*' TESTS=test_loop
 TESTS ?=
 mutation-module: setup
-	@scripts/mutate_module.sh '$(MUTANTS)' '$(TESTS)' && \
-	$(BIN)/python scripts/mutation_summary.py docs/mutation.md
+	@scripts/mutate_module.sh '$(MUTANTS)' '$(TESTS)'
 
 lint: setup
 	$(BIN)/ruff check .

@@ -794,7 +794,7 @@ class TrackingLoop:
             if self._blend.done(now) and not self._rate_limited:
                 self.mode, self.reason, self._blend = Mode.ACTIVE, "tracking", None
                 self._event("info", "ACTIVE: back on the trajectory")
-        if self.oscillation.swings:
+        if self.oscillation.enabled:
             osc = self.oscillation.observe(now, tau)
             if osc is not None:
                 self._enter_hold(now, osc.text, tracking=True, q=q)

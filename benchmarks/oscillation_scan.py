@@ -1,10 +1,11 @@
-"""How often would the oscillation check hold on the bench? Every bench cell, detect-only.
+"""How often would the oscillation check hold on the bench? Every bench cell, with the check off, judged after.
 
 Runs each (controller, scenario) cell of the default bench matrix (and table (d)'s detuned cells) offline with
-the supervisor's oscillation check observing but not acting (its verdicts are collected, the episode is the
-bench's), and prints the cells where it would have held, with the joint, the swings and the time; then the
-largest swing count any joint reached in a window, per cell, against the threshold. A check that holds on a
-cell the bench counts as tracking well is a false positive.
+``supervisor.oscillation_swings: 0`` (the episode as it was before the check), then feeds the commanded torques
+of its log through :class:`~baxter_dac.oscillation.OscillationMonitor` at the default settings, and at one and
+two swings fewer, and prints the cells where each would have held. A check that holds on a cell the bench
+counts as tracking well, and whose torque does not chatter, is a false positive; cells that hold at one or two
+swings fewer are the margin.
 
     .venv/bin/python benchmarks/oscillation_scan.py [--jobs 2] [--kinds dac pid ...]
 """
@@ -12,47 +13,48 @@ cell the bench counts as tracking well is a false positive.
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from baxter_dac import bench, oscillation  # noqa: E402
+from baxter_dac import bench  # noqa: E402
+from baxter_dac.assembly import make_controller  # noqa: E402
+from baxter_dac.executors import map_tasks  # noqa: E402
 from baxter_dac.oscillation import OscillationMonitor  # noqa: E402
 from baxter_dac.params import ALL_PARAMS  # noqa: E402
+from baxter_dac.scenario import Scenario  # noqa: E402
+from baxter_dac.simulate import run_episode  # noqa: E402
 
-SWING_FRACTION = float(ALL_PARAMS["supervisor.oscillation_swing_fraction"].default)
-_OBSERVE = OscillationMonitor.observe  # the check itself (each cell's detect-only wrapper calls it)
-GRID = [(f, w) for f in (1.0, 1.5, 2.0) for w in (0.1, 0.2)]  # other settings, counted on the same commands
+SWINGS = int(ALL_PARAMS["supervisor.oscillation_swings"].default)
+WINDOW_S = float(ALL_PARAMS["supervisor.oscillation_window_s"].default)
+FRACTION = float(ALL_PARAMS["supervisor.oscillation_swing_fraction"].default)
 
 
-def _cell(task: tuple[str, str]) -> tuple[str, str, list, int, dict | None]:
-    """One cell with the check detect-only: (kind, scenario, verdicts, most swings in a window, summary)."""
-    found: list = []
-    most = [0]
-    observe = _OBSERVE
-    grid: dict[tuple[float, float], list] = {}  # (fraction, window) -> [monitor, most swings]
+def first_hold(t: np.ndarray, tau: np.ndarray, swing_nm: np.ndarray, swings: int) -> tuple | None:
+    """(time [s], joint 1-based, swings) of the first oscillation in the commands ``tau`` (n, 7), or None."""
+    mon = OscillationMonitor(swing_nm, WINDOW_S, swings)
+    for tk, row in zip(t, tau, strict=True):
+        found = mon.observe(float(tk), row)
+        if found is not None:
+            return round(float(tk), 3), found.joint + 1, found.swings
+    return None
 
-    def detect_only(self: OscillationMonitor, now: float, tau):  # noqa: ANN001, ANN202
-        v = observe(self, now, tau)
-        most[0] = max(most[0], max(len(t) for t in self._times))
-        base = self.swing_nm / SWING_FRACTION
-        for frac, win in GRID:
-            entry = grid.setdefault((frac, win), [OscillationMonitor(frac * base, win, 1000), 0])
-            observe(entry[0], now, tau)
-            entry[1] = max(entry[1], max(len(t) for t in entry[0]._times))
-        if v is not None:
-            found.append((round(now, 3), v.joint + 1, v.swings, round(v.span_s, 3)))
-            self.reset()  # count afresh, as the HOLD's reset would
-        return None
 
-    oscillation.OscillationMonitor.observe = detect_only
-    cell = bench.run_cell(*task)
-    return task[0], Path(task[1]).stem, found, most[0], cell["summary"], {k: v[1] for k, v in grid.items()}
+def scan_cell(kind: str, scenario_file: str) -> tuple:
+    """One cell with the check off: (kind, scenario, summary, first hold at SWINGS, SWINGS - 1, SWINGS - 2)."""
+    scenario = Scenario.load(scenario_file, {"supervisor.oscillation_swings": 0})
+    log = run_episode(scenario, controller=make_controller(kind, scenario))
+    swing_nm = FRACTION * np.asarray(scenario["controller.torque_limits"], dtype=float)
+    held = [first_hold(log.t, log.tau, swing_nm, n) for n in (SWINGS, SWINGS - 1, SWINGS - 2)]
+    err = float(np.degrees(np.abs(log.q_r - log.q_true)[log.t >= 1.5]).max()) if (log.t >= 1.5).any() else None
+    return kind, Path(scenario_file).stem, err, *held
 
 
 def main() -> int:
+    """Scan the bench's cells and print where the check holds, and where one or two swings fewer would."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--kinds", nargs="*", default=None)
@@ -63,29 +65,15 @@ def main() -> int:
     if not args.kinds:
         tasks += [(k, str(f)) for f in files if bench.scenario_set(f) in ("train", "heldout")
                   for k in bench.detuned_kinds()]
-    with mp.get_context("fork").Pool(args.jobs) as pool:
-        rows = pool.map(_cell, tasks, chunksize=1)
-    held = [r for r in rows if r[2]]
-    print(f"{len(rows)} cells; the check would hold in {len(held)}")
-    for kind, scen, found, _most, summ, _g in held:
-        err = None if summ is None else round(summ["max_abs_error_after_1_5s_deg"], 3)
-        div = None if summ is None else summ["diverged"]
-        print(f"  {kind:28s} {scen:32s} worst |e| {err}° diverged {div}: {found[:4]}{' ...' if len(found) > 4 else ''}")
-    near = [r for r in rows if not r[2] and r[3] >= 2]
-    print(f"cells within two swings of the threshold (most swings of one joint in a window >= 2): {len(near)}")
-    for kind, scen, _found, most, summ, _g in sorted(near, key=lambda r: -r[3]):
-        err = None if summ is None else round(summ["max_abs_error_after_1_5s_deg"], 3)
-        div = None if summ is None else summ["diverged"]
-        print(f"  {most}  {kind:28s} {scen:32s} worst |e| {err}°, diverged {div}")
-    hist: dict[int, int] = {}
-    for r in rows:
-        hist[r[3]] = hist.get(r[3], 0) + 1
-    print("most swings of one joint within the window, cells per count:", dict(sorted(hist.items())))
-    for key in GRID:
-        h2: dict[int, int] = {}
-        for r in rows:
-            h2[r[5][key]] = h2.get(r[5][key], 0) + 1
-        print(f"  swing fraction {key[0]:g}, window {key[1]:g} s: cells per count {dict(sorted(h2.items()))}")
+    rows = map_tasks(scan_cell, tasks, jobs=args.jobs)
+    print(f"{len(rows)} cells; swing {FRACTION:g} × the torque limit, window {WINDOW_S:g} s")
+    for i, n in enumerate((SWINGS, SWINGS - 1, SWINGS - 2)):
+        hit = [r for r in rows if r[3 + i] is not None]
+        print(f"{n} swings{' (the default)' if n == SWINGS else ''}: holds in {len(hit)} cells")
+        for kind, scen, err, *held in hit:
+            if i == 0 or held[i - 1] is None:  # each cell once, at the most swings that hold it
+                e = "diverged" if err is None or not np.isfinite(err) else f"{err:.3f}°"
+                print(f"  {kind:28s} {scen:34s} worst |e| after 1.5 s {e}; first at {held[i]}")
     return 0
 
 
