@@ -26,8 +26,9 @@ elapsed time it had reached; a position jump that ``jump_confirm_states`` states
 restart whose clock did not go back) → HOLD at the new position, a lone jumped state is rejected;
 |e| > ``path_tolerance``, |q̇| > velocity limit, a joint saturated
 for ``saturation_timeout_s``, a joint's torque oscillating between its limits
-(:mod:`baxter_dac.oscillation`), a non-finite law output → HOLD (at most ``max_reentries``
-re-entries per trajectory, then HOLD until a new trajectory). Every transition is reported
+(:mod:`baxter_dac.oscillation`), a law output that is not 7 finite torques → HOLD (at most
+``max_reentries`` re-entries per trajectory, then HOLD until a new trajectory); a torque beyond the
+controller's limits is clamped to them whatever the law. Every transition is reported
 once through :meth:`TrackingLoop.pop_events`.
 
 No ROS here: the node converts messages and calls :meth:`offer_state`, :meth:`set_trajectory`
@@ -203,6 +204,22 @@ class Output:
 
 
 _NOTHING = np.zeros(N_JOINTS)
+_SHAPE = (N_JOINTS,)
+
+
+def _bad_output(tau: object) -> str:
+    """What is wrong with a law's output that is not 7 finite numbers (the HOLD's reason)."""
+    try:
+        arr = np.asarray(tau, dtype=float) if isinstance(tau, np.ndarray) else None
+    except (TypeError, ValueError):  # an object array of things that are not numbers
+        arr = None
+    if arr is None or arr.shape != _SHAPE:
+        what = type(tau).__name__ if arr is None else f"an array of shape {arr.shape}"
+        return f"{what}: expected 7 torques"
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size == 0:  # finite each, but their sum overflowed: values near 1e308
+        return f"torques too large to add up (max |τ| = {float(np.max(np.abs(arr))):.3g} N·m)"
+    return f"a non-finite torque on joint {int(bad[0]) + 1} ({arr[bad[0]]})"
 
 
 MAX_LAW_PERIODS = 2  # the law's step spans at most this many control periods
@@ -786,6 +803,14 @@ class TrackingLoop:
             self._enter_hold(now, f"control law refused the step: {exc}", tracking=True, q=q)
             return self._hold_period(now, self._state, True)
         saturated = self.ctrl.saturated
+        if type(tau) is not np.ndarray or tau.shape != _SHAPE or not math.isfinite(float(np.add.reduce(tau, None))):
+            self._enter_hold(now, f"control law returned {_bad_output(tau)}", tracking=True, q=q)
+            return self._hold_period(now, self._state, True)
+        lim = self.ctrl.torque_limits
+        if (np.abs(tau) > lim).any():  # a law that does not clamp its output: the loop does (built-in laws do)
+            over = np.abs(tau) > lim
+            tau = np.clip(tau, -lim, lim)
+            saturated = saturated | over
         if self.mode == Mode.RECOVERING:
             step = cfg.torque_rate_limit * dt
             limited = np.clip(tau, self._tau_prev - step, self._tau_prev + step)

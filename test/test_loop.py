@@ -1349,3 +1349,509 @@ def test_a_late_first_point_just_out_of_reach_is_blended_with_a_warning_and_acti
     near.offer_state(q0, np.zeros(7), 1.0, 1.0)
     near.update(1.0)
     assert near.pop_events() == [("info", "ACTIVE: tracking the trajectory")]
+
+
+# ----- the loop's mutation survivors (issue 21, fifth session): the config, the counts, the outputs, the edges -----
+R128 = 128.0  # [Hz] a control rate whose period and its multiples are binary-exact
+DT128 = 1.0 / R128  # [s]
+
+
+class _Scripted(Controller):
+    """A law whose k-th step (k from 1) returns ``out(k)`` and reports ``sat(k)`` as its saturated joints."""
+
+    def __init__(self, out, sat=None) -> None:  # noqa: ANN001
+        super().__init__()
+        self.out, self.sat, self.k, self.dts = out, sat, 0, []
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def law(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN201
+        self.k += 1
+        self.dts.append(dt)
+        self.saturated = np.zeros(7, dtype=bool) if self.sat is None else np.asarray(self.sat(self.k), dtype=bool)
+        return self.out(self.k)
+
+
+def _zero_rig(ctrl: Controller | None = None, **overrides: object) -> Rig:
+    """A Rig at 128 Hz whose reference is q = 0 (inside every joint's limits): offsets from it are exact.
+
+    ``state_timeout_s`` (a node parameter, not a scenario's) goes to the LoopConfig directly.
+    """
+    timeout = overrides.pop("state_timeout_s", None)
+    rig = Rig(**{"control_rate_hz": R128, "supervisor.check_torque_execution": False, **overrides})
+    if timeout is not None:
+        rig.cfg = dataclasses.replace(rig.cfg, state_timeout_s=timeout)
+    if ctrl is not None or timeout is not None:
+        rig.loop = TrackingLoop(ctrl or make_controller("dac", rig.scen), rig.cfg)
+    rig.q0 = np.zeros(7)
+    rig.loop.set_trajectory(JointTrajectory([0.0, 60.0], [rig.q0, rig.q0]), 0.0, 0.0)
+    return rig
+
+
+def test_dt_is_refused_at_zero_negative_and_nan_with_its_value_and_kept_as_a_float_above() -> None:
+    """LoopConfig.dt: 0, −0.01 and NaN refused with the value in the text; the smallest float > 0 and an int taken."""
+    for bad, shown in ((0.0, "0.0"), (-0.01, "-0.01"), (float("nan"), "nan")):
+        with pytest.raises(ConfigError) as err:
+            LoopConfig(dt=bad)
+        assert str(err.value) == f"dt: expected a finite value > 0, got {shown}"
+    assert LoopConfig(dt=5e-324).dt == 5e-324
+    one = LoopConfig(dt=1)
+    assert type(one.dt) is float and one.dt == 1.0
+
+
+def test_velocity_limits_are_refused_at_zero_and_taken_just_above_as_a_float_array() -> None:
+    """LoopConfig.velocity_limits: a 0 refused with the values, 0.5 taken as a (7,) float array, 6 values refused by name."""
+    lim = [0.5] * 7
+    cfg = LoopConfig(dt=0.01, velocity_limits=lim)
+    assert isinstance(cfg.velocity_limits, np.ndarray) and cfg.velocity_limits.dtype == float
+    np.testing.assert_array_equal(cfg.velocity_limits, lim)
+    for bad in ([0.0] * 7, [0.5] * 6 + [0.0]):
+        with pytest.raises(ConfigError) as err:
+            LoopConfig(dt=0.01, velocity_limits=bad)
+        assert str(err.value) == f"velocity_limits: expected 7 values > 0, got {bad}"
+    with pytest.raises(BaxterDacError, match="^velocity_limits: expected 7"):
+        LoopConfig(dt=0.01, velocity_limits=[1.0] * 6)
+
+
+def test_every_field_is_checked_against_its_declaration_and_arrays_are_float() -> None:
+    """state_timeout_s is checked too, integer per-joint values become floats, oscillation_swings = 1 refused in full."""
+    with pytest.raises(ConfigError, match="state_timeout_s"):
+        LoopConfig(dt=0.01, state_timeout_s=-1.0)
+    cfg = LoopConfig(dt=0.01, path_tolerance=[1] * 7)
+    assert cfg.path_tolerance.dtype == float
+    with pytest.raises(ConfigError) as err:
+        LoopConfig(dt=0.01, oscillation_swings=1)
+    assert str(err.value) == "oscillation_swings: expected 0 (off) or an integer >= 2, got 1"
+
+
+def test_from_values_needs_only_the_rate_and_takes_the_timeout_and_the_velocity_factor() -> None:
+    """from_values: the rate alone gives the defaults and URDF limits; the timeout and velocity factor are applied."""
+    from baxter_dac import params as P
+    from baxter_model.joints import QD_LIMITS
+
+    cfg = LoopConfig.from_values({"control_rate_hz": 128.0})
+    assert cfg.dt == DT128 and cfg.state_timeout_s == P.NODE_PARAMS["state_timeout_s"].default
+    np.testing.assert_array_equal(cfg.velocity_limits, QD_LIMITS)
+    cfg = LoopConfig.from_values({"control_rate_hz": 100.0, "state_timeout_s": 0.07,
+                                  "supervisor.velocity_limit_factor": 0.5, "supervisor.max_trajectory_points": 9,
+                                  "supervisor.max_gain_change": 2.0, "supervisor.gain_change_interval_s": 1.0,
+                                  "supervisor.gap_s": 0.2})
+    assert cfg.state_timeout_s == 0.07 and cfg.gap_s == 0.2
+    np.testing.assert_array_equal(cfg.velocity_limits, QD_LIMITS * 0.5)
+
+
+def test_a_loop_starts_idle_with_nothing_counted_and_refuses_a_non_controller_by_type() -> None:
+    """A new loop is IDLE, counts 0 and sends zeros; a non-Controller is refused by type; a lift in IDLE keeps its reason."""
+    with pytest.raises(ConfigError) as err:
+        TrackingLoop(object(), LoopConfig(dt=0.01))
+    assert str(err.value) == "controller: expected a Controller, got object"
+    loop = TrackingLoop(make_controller("dac", Scenario.load(None, {})), LoopConfig(dt=0.01))
+    assert loop.mode == Mode.IDLE and loop.reason == "no trajectory" and loop.traj is None
+    assert loop.counts == {"steps": 0, "missed": 0, "holds": 0}
+    out = loop.update(1.0)
+    assert out.mode is None and out.supervisor == Mode.IDLE
+    np.testing.assert_array_equal(out.command, np.zeros(7))
+    loop.set_inhibit("robot off", 1.0)
+    loop.set_inhibit(None, 1.0)
+    assert loop.reason == "no trajectory"
+
+
+def test_counts_and_outputs_of_steps_and_missed_periods() -> None:
+    """A law period counts a step and returns its stamp and reference; a period without a new state counts a miss."""
+    rig = Rig(**{"control_rate_hz": R128, "supervisor.check_torque_execution": False})
+    traj = JointTrajectory([0.0, 2.0, 4.0], [rig.q0, rig.q0 + 0.05, rig.q0])
+    rig.loop.set_trajectory(traj, 0.0, 0.0)
+    for k in range(1, 41):
+        rig.t += DT128
+        rig.loop.offer_state(traj.sample(rig.t)[0], traj.sample(rig.t)[1], rig.t - 0.001, rig.t)
+        out = rig.loop.update(rig.t)
+        assert out.mode == "torque" and out.stepped and out.stamp == rig.t - 0.001
+        assert rig.loop.counts["steps"] == k
+    q_r, qd_r, qdd_r = traj.sample(rig.t - rig.loop.traj_start)
+    np.testing.assert_array_equal(out.q_r, q_r)
+    np.testing.assert_array_equal(out.qd_r, qd_r)
+    np.testing.assert_array_equal(out.qdd_r, qdd_r)
+    assert np.abs(qdd_r).max() > 0  # a moving reference: the fields are told apart
+    assert out.saturated.shape == (7,) and out.saturated.dtype == bool
+    for m in (1, 2):
+        out = rig.loop.update(rig.t + m * DT128)  # no new state
+        assert out.mode is None and out.supervisor == Mode.ACTIVE and rig.loop.counts["missed"] == m
+        np.testing.assert_array_equal(out.command, np.zeros(7))
+    assert rig.loop.counts["steps"] == 40 and rig.loop.counts["holds"] == 0
+
+
+def _fault_rig(fault: str) -> tuple[Rig, np.ndarray]:
+    """A Rig ACTIVE at q = 0 whose next period (``rig.fault_period``) trips ``fault``; returns it and that state."""
+    q, qd = np.zeros(7), np.zeros(7)
+    ctrl = None
+    over: dict[str, object] = {}
+    if fault == "velocity":
+        qd[2] = 1.6  # > 1.5 rad/s
+    elif fault == "path":
+        q[1] = 0.25
+        over = {"supervisor.path_tolerance": [0.2] * 7, "supervisor.jump_tolerance_rad": 0.3}
+    elif fault == "refused":
+        ctrl = _Poisoned(after=30)
+    elif fault == "nonfinite":
+        ctrl = _Scripted(lambda k: np.zeros(7) if k <= 30 else np.full(7, np.nan))
+    elif fault == "saturated":
+        ctrl = _Scripted(lambda k: np.zeros(7), sat=lambda k: [k > 30] + [False] * 6)
+        over = {"supervisor.saturation_timeout_s": DT128}
+    elif fault == "oscillation":
+        ctrl = _Scripted(lambda k: np.zeros(7) if k <= 30 else TORQUE_LIMITS * (-1) ** k)
+        over = {"supervisor.oscillation_swings": 2}
+    rig = _zero_rig(ctrl, **over)
+    rig.active(30)
+    return rig, q, qd
+
+
+TRACKING_FAULTS = ["velocity", "path", "refused", "nonfinite", "saturated", "oscillation"]
+
+
+@pytest.mark.parametrize("fault", TRACKING_FAULTS)
+def test_a_tracking_fault_holds_at_once_at_the_state_it_judged_even_one_received_before_the_period(fault: str) -> None:
+    """A tracking fault on a state received 2 ms before its period holds that q at once, as an error naming it."""
+    rig, q, qd = _fault_rig(fault)
+    _events(rig)
+    for _ in range(10):  # one period; the saturation counts from its first, the oscillation from its swings
+        rig.t += DT128
+        rig.loop.offer_state(q, qd, rig.t, rig.t)
+        out = rig.loop.update(rig.t + 0.002)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert rig.loop.mode == Mode.HOLD, (fault, rig.loop.reason)
+    assert out.mode == "position", (fault, out)
+    np.testing.assert_array_equal(out.command, q)
+    (level, text), = [e for e in _events(rig) if e[1].startswith("HOLD")]
+    assert level == "error", (fault, text)
+    named = {"velocity": "HOLD: joint 3 moves at 1.60 rad/s (> 1.50)",
+             "path": "HOLD: joint 2 is 14.3° off the reference (> path tolerance 11.5°)",
+             "refused": "HOLD: control law refused the step: adaptive signals would be non-finite",
+             "nonfinite": "HOLD: control law returned a non-finite torque on joint 1 (nan)",
+             "saturated": "HOLD: joint 1 saturated for 0.01 s (> 0.0078125 s)",
+             "oscillation": "HOLD: joint 1 oscillates"}[fault]
+    assert text.startswith(named), text
+    assert rig.loop._reentries == 1
+
+
+@pytest.mark.parametrize("fault", ["stale", "stall", "starved"])
+def test_a_hold_that_is_not_a_tracking_fault_is_a_warning_and_holds_the_last_state(fault: str) -> None:
+    """Stale state, stall and starved loop: a warning, no re-entry used, the last state's q held with its stamp."""
+    rig = _zero_rig(**{"supervisor.min_step_rate_hz": 1e5 if fault == "starved" else 0.0})
+    q = np.full(7, 0.01)
+    for k in range(140 if fault == "starved" else 30):
+        rig.t += DT128
+        if fault != "starved" or k % 2 == 0:  # starved: a new state every other period, 64 Hz
+            rig.loop.offer_state(q, np.zeros(7), rig.t - 0.001, rig.t)
+            stamp = rig.t - 0.001
+        out = rig.loop.update(rig.t)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    events = _events(rig)
+    if fault == "stale":
+        for _ in range(10):  # the loop runs on, no state comes
+            rig.t += DT128
+            out = rig.loop.update(rig.t)
+    elif fault == "stall":
+        rig.t += 0.2  # nothing ran for 0.2 s; the state comes 2 ms before the period
+        rig.loop.offer_state(q, np.zeros(7), rig.t - 0.001, rig.t)
+        out = rig.loop.update(rig.t + 0.002)
+        stamp = rig.t - 0.001
+    assert rig.loop.mode == Mode.HOLD, rig.loop.reason
+    assert out.mode == "position" and out.stamp == stamp, out
+    np.testing.assert_array_equal(out.command, q)
+    (level, text), = [e for e in events + _events(rig) if e[1].startswith("HOLD")]
+    assert level == "warning", text
+    assert rig.loop._reentries == 0
+
+
+def test_the_starved_hold_names_the_floor_at_0_6_times_the_control_rate() -> None:
+    """min_step_rate_hz far above the rate: the floor is 0.6 × 128 Hz = 76.8, named in the whole warning."""
+    rig = _zero_rig(**{"supervisor.min_step_rate_hz": 1e5})
+    for k in range(140):
+        rig.t += DT128
+        if k % 2 == 0:  # a new state every other period: 64 Hz
+            rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
+        rig.loop.update(rig.t)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    (level, text), = [e for e in _events(rig) if e[1].startswith("HOLD")]
+    assert level == "warning"
+    assert text.startswith("HOLD: the law ran on 64 new states per second over the last 0.5 s (< 76.8, "
+                           "supervisor.min_step_rate_hz): commands too sparse to track; "), text
+
+
+def test_a_stall_after_the_states_stopped_holds_with_nothing_to_send() -> None:
+    """No step and no state for 0.2 s: the stall is the reason; the state is stale, so no target is sent."""
+    rig = _zero_rig(**{"supervisor.min_step_rate_hz": 0.0}).active(30)
+    rig.t += 0.2
+    out = rig.loop.update(rig.t)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("no control step for 0.200 s")
+    assert out.mode is None
+
+
+def test_the_stale_state_hold_gives_its_age_and_timeout_in_whole_ms() -> None:
+    """state_timeout_s = 0.875: the first period past it (113 periods of 1/128 s: 882.8 ms) says 883 and 875 ms."""
+    rig = _zero_rig(**{"state_timeout_s": 0.875, "supervisor.gap_s": 2.0, "supervisor.min_step_rate_hz": 0.0})
+    rig.active(30)
+    _events(rig)
+    for _ in range(200):
+        rig.t += DT128
+        rig.loop.update(rig.t)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert rig.loop.reason == "no valid joint state for 883 ms (> state_timeout_s = 875 ms)", rig.loop.reason
+
+
+def test_the_state_is_fresh_at_exactly_state_timeout_s_and_stale_one_period_after() -> None:
+    """state_timeout_s = 1/16 s = 8 periods: 8 periods after the last state the loop still waits (missed), at 9 it holds."""
+    rig = _zero_rig(**{"state_timeout_s": 0.0625, "supervisor.min_step_rate_hz": 0.0}).active(30)
+    for k in range(1, 9):
+        out = rig.loop.update(rig.t + k * DT128)
+        assert rig.loop.mode == Mode.ACTIVE and out.mode is None, (k, rig.loop.reason)
+    rig.loop.update(rig.t + 9 * DT128)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("no valid joint state for 70 ms")
+
+
+def test_the_gap_is_not_a_stall_at_exactly_gap_s_and_is_one_period_after() -> None:
+    """gap_s = 1/16 s: a step exactly gap_s after the last one runs the law; one period more holds."""
+    over = {"supervisor.gap_s": 0.0625, "state_timeout_s": 1.0, "supervisor.min_step_rate_hz": 0.0}
+    rig = _zero_rig(**over).active(30)
+    out = rig.period(dt=0.0625)
+    assert rig.loop.mode == Mode.ACTIVE and out.mode == "torque", rig.loop.reason
+    rig.period(dt=0.0625 + DT128)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("no control step for 0.070 s")
+
+
+def test_an_older_stamp_exactly_state_timeout_s_after_the_last_receipt_is_still_rejected() -> None:
+    """An older stamp exactly state_timeout_s after the last receipt is OLDER; one period later a new session."""
+    rig = _zero_rig(**{"state_timeout_s": 0.0625, "supervisor.min_step_rate_hz": 0.0}).active(30)
+    last = rig.t
+    offer = rig.loop.offer_state(np.zeros(7), np.zeros(7), 0.125, last + 0.0625)
+    assert offer.verdict == StateVerdict.OLDER
+    offer = rig.loop.offer_state(np.zeros(7), np.zeros(7), 0.125, last + 0.0625 + DT128)
+    assert offer.accepted and rig.loop.mode == Mode.HOLD and rig.loop.reason == "joint-state stamps restarted"
+
+
+def test_a_velocity_exactly_at_its_limit_and_an_error_exactly_at_the_path_tolerance_are_tracked() -> None:
+    """|q̇| at the limit and |e| at the tolerance are tracked; the joint named is the worst relative to its bound."""
+    from baxter_model.joints import QD_LIMITS
+
+    tol = [0.5, 0.25, 0.5, 0.5, 0.5, 0.5, 0.5]
+    rig = _zero_rig(**{"supervisor.path_tolerance": tol, "supervisor.jump_tolerance_rad": 1.0}).active(30)
+    q = np.array(tol) * [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    rig.period(q=q, qd=QD_LIMITS.copy())
+    assert rig.loop.mode == Mode.ACTIVE, rig.loop.reason
+    qd = np.zeros(7)
+    qd[0], qd[5] = 1.5 * QD_LIMITS[0], 1.1 * QD_LIMITS[5]
+    rig.period(q=q, qd=qd)
+    assert rig.loop.reason == "joint 1 moves at 2.25 rad/s (> 1.50)", rig.loop.reason
+    rig = _zero_rig(**{"supervisor.path_tolerance": tol, "supervisor.jump_tolerance_rad": 1.0}).active(30)
+    q = np.zeros(7)
+    q[0], q[1] = 0.55, 0.3  # 1.1× and 1.2× their tolerances
+    rig.period(q=q)
+    assert rig.loop.reason == "joint 2 is 17.2° off the reference (> path tolerance 14.3°)", rig.loop.reason
+
+
+def test_a_first_state_exactly_at_the_blend_threshold_starts_active_and_beyond_it_blends() -> None:
+    """supervisor.blend_threshold_rad = 0.25: a first state 0.25 rad off is tracked at once, 0.25 + 1/128 is blended."""
+    for off, mode in ((0.25, Mode.ACTIVE), (0.25 + DT128, Mode.RECOVERING)):
+        rig = _zero_rig(**{"supervisor.blend_threshold_rad": 0.25, "supervisor.path_tolerance": [1.0] * 7})
+        q = np.zeros(7)
+        q[3] = off
+        rig.period(q=q)
+        assert rig.loop.mode == mode, (off, rig.loop.reason)
+
+
+def test_saturation_holds_exactly_at_its_timeout_from_its_start_naming_the_joint() -> None:
+    """Joint 4 saturated from 0.5 s, timeout 0.25 s: the HOLD comes at exactly 0.75 s and names joint 4."""
+    start = round(0.5 * R128)
+    ctrl = _Scripted(lambda k: np.zeros(7), sat=lambda k: [False] * 3 + [k >= start] + [False] * 3)
+    rig = _zero_rig(ctrl, **{"supervisor.saturation_timeout_s": 0.25})
+    while rig.loop.mode != Mode.HOLD and rig.t < 2.0:
+        rig.period()
+    assert rig.t == 0.75, rig.t
+    assert rig.loop.reason == "joint 4 saturated for 0.25 s (> 0.25 s)"
+
+
+def test_saturation_is_timed_afresh_after_a_re_entry_and_after_a_period_off_the_limit() -> None:
+    """Saturation is timed afresh after one step off the limit and after a re-entry: held at step 28 both times."""
+    ctrl = _Scripted(lambda k: np.zeros(7), sat=lambda k: [k != 11] + [False] * 6)
+    ks = []
+    law = ctrl.law
+    ctrl.law = lambda *a: (ks.append(ctrl.k + 1), law(*a))[1]
+    over = {"supervisor.saturation_timeout_s": 0.125, "supervisor.hold_time_s": 0.0625,
+            "supervisor.min_step_rate_hz": 0.0}
+    rig = _zero_rig(ctrl, **over)
+    rig.loop._step = ctrl.law
+    holds = []
+    while len(holds) < 2 and rig.t < 3.0:
+        rig.period()
+        holds += [ks[-1] for _lvl, text in rig.loop.pop_events() if text.startswith("HOLD: joint 1 saturated")]
+    assert holds == [28, 28], holds
+
+
+def test_a_state_jumped_exactly_to_a_wrist_joints_bound_is_taken_and_just_beyond_it_is_rejected() -> None:
+    """W1 (4 rad/s) moved by 2 × 4 × Δstamp + jump_tolerance_rad (exact numbers): accepted; 1/128 rad more: JUMP."""
+    rig = _zero_rig(**{"supervisor.jump_tolerance_rad": 0.25, "supervisor.path_tolerance": [1.0] * 7}).active(30)
+    bound = 2 * 4.0 * DT128 + 0.25  # [rad] 0.3125
+    for extra, verdict in ((0.0, StateVerdict.ACCEPTED), (DT128, StateVerdict.JUMP)):
+        q = np.zeros(7) if verdict == StateVerdict.JUMP else np.zeros(7)
+        last = rig.loop.measured[0]
+        q = last.copy()
+        q[5] += bound + extra
+        rig.t += DT128
+        offer = rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)
+        assert offer.verdict == verdict, (extra, offer)
+        if verdict == StateVerdict.ACCEPTED:
+            rig.t += DT128
+            rig.loop.offer_state(q, np.zeros(7), rig.t, rig.t)  # settle on it
+
+
+def test_a_clock_back_by_exactly_its_tolerance_is_no_jump() -> None:
+    """The clock going back by the 1 µs tolerance is jitter, not a restart; by 2 µs it is."""
+    rig = _zero_rig().active(30)
+    now = rig.t - 1e-6
+    rig.loop.update(now)
+    assert rig.loop.mode == Mode.ACTIVE, rig.loop.reason
+    rig.loop.update(now - 2e-6)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("the clock jumped back")
+
+
+def test_a_trajectory_waiting_in_idle_runs_after_a_clock_jump_or_a_stamp_restart() -> None:
+    """A trajectory waiting in IDLE runs once states come, after a clock jump back or a stamp restart."""
+    for case in ("clock", "stamps"):
+        scen = Scenario.load(None, {"control_rate_hz": R128, "supervisor.check_torque_execution": False})
+        loop = TrackingLoop(make_controller("dac", scen), LoopConfig.from_values(scen.params))
+        q0 = np.zeros(7)
+        if case == "stamps":
+            loop.offer_state(q0, q0, 10.0, 10.0)  # a state, but no trajectory yet: IDLE
+            loop.set_trajectory(JointTrajectory([0.0, 60.0], [q0, q0]), 0.0, 11.0)
+            loop.offer_state(q0, q0, 1.0, 11.0)  # older stamp, 1 s after the last: a new session
+        else:
+            loop.set_trajectory(JointTrajectory([0.0, 60.0], [q0, q0]), 0.0, 10.0)
+            loop.offer_state(q0, q0, 1.0, 1.0)  # the clock is back at 1 s
+        t = 11.0 if case == "stamps" else 1.0
+        sent = []
+        for k in range(1, 6):
+            loop.offer_state(q0, q0, 1.0 + k * DT128, t + k * DT128)
+            sent.append(loop.update(t + k * DT128).mode)
+        assert sent == ["torque"] * 5, (case, sent, loop.reason)
+
+
+def test_lifting_an_inhibit_with_a_state_received_at_that_instant_holds_it_in_that_period() -> None:
+    """A state received at the instant of the lift counts as after it: held (q, not q̇) in the same period."""
+    rig = _zero_rig().active(30)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.t += DT128
+    q, qd = np.full(7, 0.02), np.full(7, 0.1)
+    rig.loop.offer_state(q, qd, rig.t, rig.t)
+    rig.loop.set_inhibit(None, rig.t)
+    out = rig.loop.update(rig.t)
+    assert out.mode == "position"
+    np.testing.assert_array_equal(out.command, q)
+
+
+def test_after_a_lift_the_loop_waits_for_a_new_state_even_when_the_last_is_still_fresh() -> None:
+    """state_timeout_s longer than hold_time_s: no state after the lift, no re-entry though the hold time passed."""
+    rig = _zero_rig(**{"state_timeout_s": 2.0, "supervisor.hold_time_s": 0.0625,
+                       "supervisor.min_step_rate_hz": 0.0}).active(30)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.loop.set_inhibit(None, rig.t + DT128 / 2)
+    for k in range(1, 40):
+        rig.loop.update(rig.t + k * DT128)
+    assert rig.loop.mode == Mode.HOLD, rig.loop.reason
+    rig.period(dt=40 * DT128)
+    assert rig.loop.mode == Mode.RECOVERING, rig.loop.reason
+
+
+def test_an_internal_trajectory_keeps_the_count_of_re_entries() -> None:
+    """max_reentries = 0: an internal trajectory after a fault leaves no re-entry, an external one gives it back."""
+    over = {"supervisor.max_reentries": 0, "supervisor.hold_time_s": 0.0625, "supervisor.min_step_rate_hz": 0.0}
+    for internal, back in ((True, False), (False, True)):
+        rig = _zero_rig(**over).active(30)
+        _drift_off(rig)
+        rig.loop.set_trajectory(JointTrajectory([0.0, 60.0], [np.zeros(7)] * 2), 0.0, rig.t, internal=internal)
+        for _ in range(30):
+            rig.period()
+        assert (rig.loop.mode != Mode.HOLD) == back, (internal, rig.loop.reason)
+
+
+def test_an_accepted_trajectory_half_a_second_late_says_so() -> None:
+    """A start 0.5 s in the past: the line says how late and that it runs from the current point."""
+    loop = _idle_loop()
+    line = loop.set_trajectory(JointTrajectory([0.0, 2.0], [np.zeros(7)] * 2), 9.5, 10.0)
+    assert line.endswith("starts at t=9.500 s (0.500 s in the past: from the current point)"), line
+
+
+def test_a_first_point_too_far_names_its_distance_from_the_joint() -> None:
+    """A first point at t = 0.1 s, 0.5 rad from the arm on joint 2 (others close): the warning says 28.6° and joint 2."""
+    rig = _zero_rig()
+    target = np.zeros(7)
+    target[1] = 0.5
+    rig.loop.set_trajectory(JointTrajectory([0.1, 2.0], [target, target]), 0.0, 0.0)
+    _events(rig)
+    rig.period()
+    texts = [t for _lvl, t in _events(rig)]
+    assert any(t.startswith("trajectory: its first point is 28.6° from joint 2, too far") for t in texts), texts
+
+
+def test_a_law_output_beyond_the_limits_is_clamped_and_marked_saturated() -> None:
+    """A law that does not clamp (10 × the limit on joint 2): the loop sends the limit and marks joint 2 saturated."""
+    from baxter_model.joints import TORQUE_LIMITS
+
+    big = np.zeros(7)
+    big[1] = -10 * TORQUE_LIMITS[1]
+    rig = _zero_rig(_Scripted(lambda k: big.copy()))
+    out = rig.period()
+    assert out.mode == "torque" and out.command[1] == -TORQUE_LIMITS[1]
+    assert out.saturated.tolist() == [False, True] + [False] * 5
+
+
+@pytest.mark.parametrize(("value", "why"), [
+    (np.zeros(6), "an array of shape (6,): expected 7 torques"),
+    ([0.0] * 7, "list: expected 7 torques"),
+    (np.full(7, 1e308), "torques too large to add up (max |τ| = 1e+308 N·m)"),
+    (np.array([0, 0, np.inf, 0, 0, 0, 0.0]), "a non-finite torque on joint 3 (inf)"),
+])
+def test_a_law_output_that_is_not_7_finite_torques_holds_with_what_is_wrong(value: object, why: str) -> None:
+    """Wrong shape, not an array, overflowing, infinite: HOLD 'control law returned …', nothing of it sent."""
+    rig = _zero_rig(_Scripted(lambda k: value))
+    out = rig.period()
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason == f"control law returned {why}", rig.loop.reason
+    assert out.mode != "torque"
+
+
+def test_a_law_dt_after_a_missed_period_is_one_period_when_gap_s_is_one_period() -> None:
+    """gap_s = one period: the law never steps over more than one period (a missed one is not integrated)."""
+    ctrl = _Scripted(lambda k: np.zeros(7))
+    rig = _zero_rig(ctrl, **{"supervisor.gap_s": DT128, "supervisor.min_step_rate_hz": 0.0}).active(5)
+    rig.loop.update(rig.t + DT128)  # missed: no state
+    rig.t += DT128
+    rig.period()
+    assert ctrl.dts[-1] == DT128, ctrl.dts[-3:]
+
+
+def test_a_velocity_fault_after_a_re_entry_is_not_blamed_on_the_torque_execution() -> None:
+    """The first activation's velocity fault names SAFE_CMD (the whole text); after a re-entry one is a plain HOLD."""
+    over = {"supervisor.check_torque_execution": True, "supervisor.hold_time_s": 0.0625,
+            "supervisor.min_step_rate_hz": 0.0}
+    fast = np.zeros(7)
+    fast[0] = 1.6
+    rig = _zero_rig(**over).active(5)
+    rig.period(qd=fast)
+    assert rig.loop.reason == (
+        "commands are not executed as torques: is baxter_bridge built with SAFE_CMD? (a joint passed its velocity "
+        "limit right after the torque commands began; baxter-dac check-robot --probe tells for sure) "
+        "[joint 1 moves at 1.60 rad/s (> 1.50)]"), rig.loop.reason
+    assert rig.loop.pop_events()[-1][1].endswith("; no re-entry until a new trajectory")
+    rig = _zero_rig(**over).active(5)
+    _drift_off(rig)  # a path fault: HOLD, then a re-entry
+    for _ in range(12):
+        rig.period()
+    assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
+    rig.period(qd=fast)
+    assert rig.loop.reason == "joint 1 moves at 1.60 rad/s (> 1.50)", rig.loop.reason
