@@ -252,3 +252,171 @@ def test_a_trajectory_is_accepted_iff_its_sampled_path_is_within_every_limit(tim
     except TrajectoryError:
         accepted = False
     assert accepted is inside, (over, fast)
+
+
+# ----- every refusal with its whole text, and the edges of the limits (issue 21, mutation survivors) -----
+J = list(JOINT_NAMES)
+Z7 = [0.0] * 7
+
+
+def _doc(points: list | None = None, **top: object) -> dict:
+    """A valid JointTrajectory-shaped dict of two points at q = 0, with ``top`` fields replaced or added."""
+    pts = points if points is not None else [{"time_from_start": 0.0, "positions": Z7},
+                                             {"time_from_start": 1.0, "positions": Z7}]
+    return {"joint_names": J, "points": pts, **top}
+
+
+def _pt(t: object = 1.0, **fields: object) -> dict:
+    return {"time_from_start": t, "positions": Z7, **fields}
+
+
+FROM_DICT_REFUSALS = [
+    ([], "trajectory: expected a mapping, got list"),
+    ({"points": []}, "joint_names: missing"),
+    ({"joint_names": J}, "points: missing"),
+    (_doc(foo=1), "trajectory: unknown fields ['foo']"),
+    (_doc(joint_names="abc"), "joint_names: expected a list of strings"),
+    (_doc(joint_names=[1] * 7), "joint_names: expected a list of strings"),
+    (_doc(points=[]), "points: expected a non-empty list"),
+    (_doc(points="x"), "points: expected a non-empty list"),
+    (_doc(points=[5]), "points[0]: expected a mapping"),
+    (_doc(points=[_pt(0.0, foo=1)]), "points[0]: unknown fields ['foo']"),
+    (_doc(points=[_pt(0.0), {"positions": Z7}]), "points[1].time_from_start: missing"),
+    (_doc(points=[_pt(0.0), {"time_from_start": 1.0}]), "points[1].positions: missing"),
+    (_doc(points=[_pt(0.0), _pt({"sec": 1, "x": 2})]),
+     "points[1].time_from_start: unknown fields ['x'] (expected sec, nanosec)"),
+    (_doc(points=[_pt(0.0), _pt({"sec": "a"})]), "points[1].time_from_start: expected {sec, nanosec} numbers"),
+    (_doc(points=[_pt(0.0), _pt(True)]), "points[1].time_from_start: expected seconds as a number, got True"),
+    (_doc(points=[_pt(0.0), _pt([1.0])]), "points[1].time_from_start: expected seconds as a number, got [1.0]"),
+    (_doc(points=[_pt(0.0), _pt("1e9")]),
+     "points[1].time_from_start: expected seconds as a number, got '1e9' (YAML reads 1e9 as text: write 1.0e+9)"),
+    (_doc(points=[_pt(0.0), _pt(float("nan"))]), "points[1].time_from_start: non-finite time nan"),
+    (_doc(points=[_pt(0.0), {"time_from_start": 1.0, "positions": "x"}]),
+     "points[1].positions: expected a list of 7 numbers"),
+    (_doc(points=[_pt(0.0), {"time_from_start": 1.0, "positions": Z7[:6]}]),
+     "points[1].positions: expected 7 values, got 6"),
+    (_doc(points=[_pt(0.0), {"time_from_start": 1.0, "positions": [True] + Z7[1:]}]),
+     "points[1].positions[0]: expected a number, got True"),
+    (_doc(points=[_pt(0.0), {"time_from_start": 1.0, "positions": [0.0, 0.0, float("inf")] + Z7[3:]}]),
+     "points[1].positions[2]: non-finite value inf"),
+    (_doc(points=[_pt(0.0, velocities="x"), _pt()]), "points[0].velocities: expected a list of 7 numbers"),
+    (_doc(points=[_pt(0.0, accelerations=5), _pt()]), "points[0].accelerations: expected a list of 7 numbers"),
+    (_doc(points=[_pt(0.0, velocities=Z7), _pt()]), "points[1].velocities: given for some points only"),
+    (_doc(points=[_pt(0.0), _pt(velocities=Z7)]), "points[1].velocities: given for some points only"),
+    (_doc(points=[_pt(0.0), _pt(accelerations=Z7)]), "points[1].accelerations: given for some points only"),
+    (_doc(points=[_pt(0.0, velocities=Z7[:6]), _pt(velocities=Z7)]), "points[0].velocities: expected 7 values, got 6"),
+]
+
+
+@pytest.mark.parametrize(("data", "text"), FROM_DICT_REFUSALS)
+def test_from_dict_refuses_each_malformed_field_with_its_whole_text(data: object, text: str) -> None:
+    """from_dict: each malformed field is refused with the path of the field and what was expected."""
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory.from_dict(data)
+    assert str(err.value) == text
+
+
+def test_from_dict_takes_the_message_fields_times_and_given_rates_in_joint_order() -> None:
+    """header, description and effort are accepted; {sec, nanosec} default to 0 each; given rates are used, reordered."""
+    rev = J[::-1]
+    v = [[0.1 * (j + 1) for j in range(7)], [0.0] * 7, [0.0] * 7]
+    a = [[0.01 * (j + 1) for j in range(7)], [0.0] * 7, [0.0] * 7]
+    pts = [{"time_from_start": {"nanosec": 250000000}, "positions": Z7, "velocities": v[0], "accelerations": a[0],
+            "effort": []},
+           {"time_from_start": {"sec": 1}, "positions": Z7, "velocities": v[1], "accelerations": a[1]},
+           {"time_from_start": {"sec": 2, "nanosec": 500000000}, "positions": Z7, "velocities": v[2],
+            "accelerations": a[2]}]
+    t = JointTrajectory.from_dict({"joint_names": rev, "points": pts, "header": {}, "description": "d"})
+    np.testing.assert_array_equal(t.times, [0.25, 1.0, 2.5])
+    np.testing.assert_array_equal(t.velocities[0], v[0][::-1])
+    np.testing.assert_array_equal(t.accelerations[0], a[0][::-1])
+    plain = JointTrajectory.from_dict(_doc(points=[_pt(0.0), _pt(1.0), _pt(2.0)]))
+    np.testing.assert_array_equal(plain.accelerations, np.zeros((3, 7)))
+
+
+def test_from_yaml_names_the_file_in_a_refusal_and_passes_check_limits(tmp_path) -> None:  # noqa: ANN001
+    """A refusal from a file names it; check_limits=False loads a file whose point is beyond a joint limit."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"joint_names": J}))
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory.from_yaml(bad)
+    assert str(err.value) == f"trajectory file {bad}: points: missing"
+    far = tmp_path / "far.yaml"
+    q = [0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0]  # E1 above its 2.618 rad limit
+    far.write_text(yaml.safe_dump(_doc(points=[{"time_from_start": 0.0, "positions": q}])))
+    with pytest.raises(TrajectoryError, match="outside the joint limits"):
+        JointTrajectory.from_yaml(far)
+    assert JointTrajectory.from_yaml(far, check_limits=False).positions[0, 3] == 3.0
+
+
+CONSTRUCTOR_REFUSALS = [
+    (dict(times=[0.0], positions=[Z7], joint_names=J[:6]), "joint_names: expected 7 joint names, got 6"),
+    (dict(times=[0.0], positions=[Z7], joint_names=J[:6] + ["x"]),
+     f"joint_names: unknown joints ['x']; expected {J}"),
+    (dict(times=[0.0], positions=[Z7], joint_names=J[:6] + [J[0]]),
+     f"joint_names: duplicate names in {J[:6] + [J[0]]}"),
+    (dict(times=[], positions=[]), "points: expected at least 1 point, got 0"),
+    (dict(times=[[0.0, 1.0]], positions=[Z7, Z7]), "time_from_start: expected 1-d data, got shape (1, 2)"),
+    (dict(times=["a"], positions=[Z7]), "time_from_start: expected numbers (could not convert string to float: 'a')"),
+    (dict(times=[-1.0], positions=[Z7]), "points[0].time_from_start: expected >= 0, got -1.0"),
+    (dict(times=[0.0, 1.0, 3601.0], positions=[Z7] * 3),
+     "points[2].time_from_start: expected <= 3600 s, got 3601 (longer trajectories are refused: run them in parts)"),
+    (dict(times=[0.0, 2.0, 1.0], positions=[Z7] * 3),
+     "points[2].time_from_start: times must increase strictly, got 2.0 then 1.0"),
+    (dict(times=[0.0, 1.0], positions=Z7), "positions: expected 2-d data, got shape (7,)"),
+    (dict(times=[0.0, 1.0], positions=[Z7] * 3), "positions: expected 2 points, got 3"),
+    (dict(times=[0.0, 1.0], positions=[Z7[:6]] * 2), "positions: expected 7 values per point, got 6"),
+    (dict(times=[0.0, 1.0], positions=[Z7, [0, 0, 0, np.nan, 0, np.nan, 0]]),
+     "positions: non-finite value at index [1, 3]"),
+    (dict(times=[0.0, 1.0], positions=[Z7] * 2, velocities=[Z7[:6]] * 2),
+     "velocities: expected 7 values per point, got 6"),
+    (dict(times=[0.0, 1.0], positions=[Z7] * 2, accelerations=[Z7] * 3), "accelerations: expected 2 points, got 3"),
+]
+
+
+@pytest.mark.parametrize(("kw", "text"), CONSTRUCTOR_REFUSALS)
+def test_the_constructor_refuses_each_malformed_input_with_its_whole_text(kw: dict, text: str) -> None:
+    """JointTrajectory: names, times, shapes and values are refused with the field, the rule and the value."""
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory(**kw)
+    assert str(err.value) == text
+
+
+def test_the_last_time_may_be_exactly_the_longest_duration() -> None:
+    """A last point at exactly 3600 s is accepted."""
+    assert JointTrajectory([0.0, 3600.0], [Z7, Z7]).duration == 3600.0
+
+
+@pytest.mark.parametrize("side", ["lower", "upper"])
+def test_a_point_exactly_at_a_joint_limit_or_its_tolerance_is_accepted_and_beyond_refused(side: str) -> None:
+    """E1 at its limit and at the limit ± the 1e-9 tolerance is accepted (one point or two); 1e-6 beyond is refused."""
+    lim = Q_LOWER[3] if side == "lower" else Q_UPPER[3]
+    sign = -1.0 if side == "lower" else 1.0
+    for q3 in (lim, lim + sign * 1e-9):
+        q = np.zeros(7)
+        q[3] = q3
+        JointTrajectory([0.0], [q])
+        JointTrajectory([0.0, 1.0], [q, q])  # the path between them as well
+    q = np.zeros(7)
+    q[3] = lim + sign * 1e-6
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory([0.0], [q])
+    assert str(err.value) == (f"points[0].positions[right_e1]: {q[3]:.4f} rad is outside the joint limits "
+                              f"[{Q_LOWER[3]:.4f}, {Q_UPPER[3]:.4f}]")
+
+
+def test_a_path_at_exactly_the_velocity_limit_is_accepted_and_faster_refused_with_where() -> None:
+    """A straight segment at exactly S0's 1.5 rad/s is accepted; ×1.002 is refused with the joint, speed and time."""
+    for factor, ok in ((1.0, True), (1.002, False)):
+        v = QD_LIMITS[0] * factor
+        p1 = np.zeros(7)
+        p1[0] = v * 0.5
+        vel = np.zeros((2, 7))
+        vel[:, 0] = v
+        if ok:
+            JointTrajectory([0.0, 0.5], [np.zeros(7), p1], velocities=vel)
+            continue
+        with pytest.raises(TrajectoryError) as err:
+            JointTrajectory([0.0, 0.5], [np.zeros(7), p1], velocities=vel)
+        assert str(err.value) == ("velocities[right_s0]: the path needs 1.503 rad/s at t=0.000 s, above the joint's "
+                                  "velocity limit 1.5 rad/s (slow it down)")
