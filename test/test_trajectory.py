@@ -420,3 +420,109 @@ def test_a_path_at_exactly_the_velocity_limit_is_accepted_and_faster_refused_wit
             JointTrajectory([0.0, 0.5], [np.zeros(7), p1], velocities=vel)
         assert str(err.value) == ("velocities[right_s0]: the path needs 1.503 rad/s at t=0.000 s, above the joint's "
                                   "velocity limit 1.5 rad/s (slow it down)")
+
+
+def _rich() -> JointTrajectory:
+    """Four points with given, non-zero velocities and accelerations on every joint (inside the limits)."""
+    rng = np.random.default_rng(11)
+    p = Q0 + rng.uniform(-0.1, 0.1, (4, 7))
+    v = rng.uniform(-0.2, 0.2, (4, 7))
+    a = rng.uniform(-0.5, 0.5, (4, 7))
+    return JointTrajectory([0.0, 1.0, 2.5, 4.0], p, v, a)
+
+
+def test_each_segment_ends_on_the_next_waypoints_position_velocity_and_acceleration() -> None:
+    """Just before each waypoint the quintic reaches its q, q̇ and q̈ (the end conditions); sample_many agrees bit for bit."""
+    t = _rich()
+    for k in range(1, 4):
+        tk = t.times[k] - 1e-7
+        q, qd, qdd = t.sample(tk)
+        np.testing.assert_allclose(q, t.positions[k], atol=1e-6)
+        np.testing.assert_allclose(qd, t.velocities[k], atol=1e-5)
+        np.testing.assert_allclose(qdd, t.accelerations[k], atol=1e-4)
+        many = t.sample_many([tk, t.times[k - 1] + 0.3])
+        single = t.sample(t.times[k - 1] + 0.3)
+        for i in range(3):
+            np.testing.assert_array_equal(many[i][0], (q, qd, qdd)[i])
+            np.testing.assert_array_equal(many[i][1], single[i])
+
+
+def test_default_velocities_are_the_mean_slope_where_it_keeps_its_sign_else_zero() -> None:
+    """S0 through 0, 0.2, 0.6, 0.2 at t = 0, 1, 2, 4: interior velocities 0.3 (slopes 0.2, 0.4) and 0 (0.4, −0.2)."""
+    p = np.tile(Q0, (4, 1))
+    p[:, 0] = [0.0, 0.2, 0.6, 0.2]
+    t = JointTrajectory([0.0, 1.0, 2.0, 4.0], p)
+    np.testing.assert_allclose(t.velocities[:, 0], [0.0, 0.3, 0.0, 0.0], atol=1e-15)
+    three = JointTrajectory([0.0, 1.0, 2.0], p[:3])
+    np.testing.assert_allclose(three.velocities[:, 0], [0.0, 0.3, 0.0], atol=1e-15)
+    np.testing.assert_array_equal(three.velocities[:, 1:], 0.0)
+
+
+def test_a_rest_to_rest_segment_too_fast_is_refused_at_its_midpoint_and_its_peak_speed_is_reported() -> None:
+    """S0 resting, then 0.8533 rad in the 2nd second: peak 1.875 × 0.8533 = 1.600 rad/s at t = 1.5 s, refused."""
+    p = np.tile(Q0, (3, 1))
+    p[2, 0] = Q0[0] + 1.6 / 1.875
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory([0.0, 1.0, 2.0], p)
+    assert str(err.value) == ("velocities[right_s0]: the path needs 1.600 rad/s at t=1.500 s, above the joint's "
+                              "velocity limit 1.5 rad/s (slow it down)")
+    loose = JointTrajectory([0.0, 1.0, 2.0], p, check_limits=False)
+    np.testing.assert_allclose(loose.peak_speeds(), [1.6, 0, 0, 0, 0, 0, 0], atol=1e-9)
+    np.testing.assert_array_equal(JointTrajectory([0.0], [Q0]).peak_speeds(), np.zeros(7))
+
+
+def test_the_first_waypoints_velocity_is_sampled_at_its_time_and_a_single_point_holds() -> None:
+    """At t0 a 2-point trajectory gives its first point's velocity (sample and sample_many); one point gives rest."""
+    v = np.zeros((2, 7))
+    v[0, 0] = 0.3
+    t = JointTrajectory([0.5, 2.0], [Q0, Q0 + 0.1], v)
+    assert t.sample(0.5)[1][0] == 0.3 and t.sample_many([0.5])[1][0, 0] == 0.3
+    assert t.sample(0.4)[1][0] == 0.0 and t.sample_many([0.4])[1][0, 0] == 0.0
+    one = JointTrajectory([0.5], [Q0])
+    q, qd, qdd = one.sample_many([[0.0, 0.5], [1.0, 9.0]])  # any shape of times: flattened
+    assert q.shape == (4, 7)
+    np.testing.assert_array_equal(q, np.tile(Q0, (4, 1)))
+    np.testing.assert_array_equal(qd, 0.0)
+    np.testing.assert_array_equal(qdd, 0.0)
+    with pytest.raises(TrajectoryError) as err:
+        t.sample_many([0.0, np.inf])
+    assert str(err.value) == "ts: expected finite times"
+    with pytest.raises(TrajectoryError) as err:
+        t.sample(float("nan"))
+    assert str(err.value) == "t: expected a finite time, got nan"
+
+
+def test_with_start_prepends_a_rest_at_q0_from_t0_only_when_the_first_point_is_later() -> None:
+    """with_start: from t0 = 0 at rest, q0 not limit-checked; a first point at t0 is kept; a wrong q0 is refused."""
+    v = np.full((2, 7), 0.05)
+    a = np.full((2, 7), 0.1)
+    t = JointTrajectory([0.5, 2.0], [Q0, Q0 + 0.1], v, a)
+    q0 = Q0.copy()
+    q0[3] = Q_UPPER[3] + 0.01  # a few mrad past a soft limit: the arm is where it is
+    joined = t.with_start(q0)
+    np.testing.assert_array_equal(joined.times, [0.0, 0.5, 2.0])
+    np.testing.assert_array_equal(joined.positions[0], q0)
+    np.testing.assert_array_equal(joined.velocities, [np.zeros(7), v[0], v[1]])
+    np.testing.assert_array_equal(joined.accelerations, [np.zeros(7), a[0], a[1]])
+    assert t.with_start(q0, t0=0.5) is t
+    with pytest.raises(TrajectoryError) as err:
+        t.with_start([q0])
+    assert str(err.value) == "q0: expected 1-d data, got shape (1, 7)"
+
+
+def test_scaled_and_time_scaled_copies() -> None:
+    """scaled(0.5) halves motion and rates about a point; time_scaled(2) halves times, ×2 q̇, ×4 q̈; factor 0 refused."""
+    t = _rich()
+    half = t.scaled(0.5)
+    np.testing.assert_allclose(half.positions, t.positions[0] + 0.5 * (t.positions - t.positions[0]))
+    np.testing.assert_allclose(half.velocities, 0.5 * t.velocities)
+    np.testing.assert_allclose(half.accelerations, 0.5 * t.accelerations)
+    about = t.scaled(0.5, about=Q0)
+    np.testing.assert_allclose(about.positions, Q0 + 0.5 * (t.positions - Q0))
+    fast = t.time_scaled(2.0)
+    np.testing.assert_array_equal(fast.times, t.times / 2)
+    np.testing.assert_allclose(fast.velocities, 2 * t.velocities)
+    np.testing.assert_allclose(fast.accelerations, 4 * t.accelerations)
+    with pytest.raises(TrajectoryError) as err:
+        t.time_scaled(0.0)
+    assert str(err.value) == "factor: expected > 0, got 0.0"
