@@ -209,17 +209,14 @@ _SHAPE = (N_JOINTS,)
 
 def _bad_output(tau: object) -> str:
     """What is wrong with a law's output that is not 7 finite numbers (the HOLD's reason)."""
-    try:
-        arr = np.asarray(tau, dtype=float) if isinstance(tau, np.ndarray) else None
-    except (TypeError, ValueError):  # an object array of things that are not numbers
-        arr = None
-    if arr is None or arr.shape != _SHAPE:
-        what = type(tau).__name__ if arr is None else f"an array of shape {arr.shape}"
-        return f"{what}: expected 7 torques"
-    bad = np.flatnonzero(~np.isfinite(arr))
+    if not isinstance(tau, np.ndarray):
+        return f"{type(tau).__name__}: expected 7 torques"
+    if tau.shape != _SHAPE or tau.dtype.kind not in "fiu":
+        return f"an array of shape {tau.shape} and dtype {tau.dtype}: expected 7 torques"
+    bad = np.flatnonzero(~np.isfinite(tau))
     if bad.size == 0:  # finite each, but their sum overflowed: values near 1e308
-        return f"torques too large to add up (max |τ| = {float(np.max(np.abs(arr))):.3g} N·m)"
-    return f"a non-finite torque on joint {int(bad[0]) + 1} ({arr[bad[0]]})"
+        return f"torques too large to add up (max |τ| = {float(np.max(np.abs(tau))):.3g} N·m)"
+    return f"a non-finite torque on joint {int(bad[0]) + 1} ({tau[bad[0]]})"
 
 
 MAX_LAW_PERIODS = 2  # the law's step spans at most this many control periods
@@ -803,7 +800,8 @@ class TrackingLoop:
             self._enter_hold(now, f"control law refused the step: {exc}", tracking=True, q=q)
             return self._hold_period(now, self._state, True)
         saturated = self.ctrl.saturated
-        if type(tau) is not np.ndarray or tau.shape != _SHAPE or not math.isfinite(float(np.add.reduce(tau, None))):
+        if (type(tau) is not np.ndarray or tau.shape != _SHAPE or tau.dtype.kind not in "fiu"
+                or not math.isfinite(float(np.add.reduce(tau, None)))):
             self._enter_hold(now, f"control law returned {_bad_output(tau)}", tracking=True, q=q)
             return self._hold_period(now, self._state, True)
         lim = self.ctrl.torque_limits

@@ -8,7 +8,6 @@
 #   scripts/mutate_module.sh 'baxter_dac.loop*' test_loop
 #   scripts/mutate_module.sh 'baxter_dac.trajectory.*' 'test_trajectory or test_goal_check'
 #
-# setup.cfg gets the -k for the run and is put back afterwards, whatever happens.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -ne 2 ]; then
@@ -17,17 +16,7 @@ if [ $# -ne 2 ]; then
 fi
 pattern=$1
 tests=$2
-cp setup.cfg setup.cfg.mutation-backup
-trap 'mv setup.cfg.mutation-backup setup.cfg' EXIT
-.venv/bin/python - "$tests" <<'PY'
-import sys
-from pathlib import Path
-
-p = Path("setup.cfg")
-s = p.read_text()
-anchor = "pytest_add_cli_args_test_selection =\n    -m\n    not process\n"
-if anchor not in s:
-    sys.exit("setup.cfg: no pytest_add_cli_args_test_selection with '-m not process' to narrow")
-p.write_text(s.replace(anchor, anchor + f"    -k\n    {sys.argv[1]}\n", 1))
-PY
+# The selection is narrowed with PYTEST_ADDOPTS, which every pytest run of mutmut (the clean run, the stats, each
+# mutant) reads: setup.cfg is not touched (an edited setup.cfg had ended up in a commit made during a run).
+export PYTEST_ADDOPTS="${PYTEST_ADDOPTS:+$PYTEST_ADDOPTS }-k '$tests'"
 .venv/bin/mutmut run --max-children 2 "$pattern"

@@ -1761,9 +1761,8 @@ def test_after_a_lift_the_loop_waits_for_a_new_state_even_when_the_last_is_still
     rig.loop.set_inhibit("robot off", rig.t)
     rig.period()
     rig.loop.set_inhibit(None, rig.t + DT128 / 2)
-    for k in range(1, 40):
-        rig.loop.update(rig.t + k * DT128)
-    assert rig.loop.mode == Mode.HOLD, rig.loop.reason
+    modes = {rig.loop.update(rig.t + k * DT128).supervisor for k in range(1, 40)}
+    assert modes == {Mode.HOLD} and rig.loop.reason == "robot off", (modes, rig.loop.reason)
     rig.period(dt=40 * DT128)
     assert rig.loop.mode == Mode.RECOVERING, rig.loop.reason
 
@@ -1812,7 +1811,8 @@ def test_a_law_output_beyond_the_limits_is_clamped_and_marked_saturated() -> Non
 
 
 @pytest.mark.parametrize(("value", "why"), [
-    (np.zeros(6), "an array of shape (6,): expected 7 torques"),
+    (np.zeros(6), "an array of shape (6,) and dtype float64: expected 7 torques"),
+    (np.array([object()] * 7), "an array of shape (7,) and dtype object: expected 7 torques"),
     ([0.0] * 7, "list: expected 7 torques"),
     (np.full(7, 1e308), "torques too large to add up (max |τ| = 1e+308 N·m)"),
     (np.array([0, 0, np.inf, 0, 0, 0, 0.0]), "a non-finite torque on joint 3 (inf)"),
@@ -1825,14 +1825,16 @@ def test_a_law_output_that_is_not_7_finite_torques_holds_with_what_is_wrong(valu
     assert out.mode != "torque"
 
 
-def test_a_law_dt_after_a_missed_period_is_one_period_when_gap_s_is_one_period() -> None:
-    """gap_s = one period: the law never steps over more than one period (a missed one is not integrated)."""
+def test_a_law_dt_is_at_most_one_period_when_gap_s_rounds_to_one_period() -> None:
+    """gap_s = 1.4 periods: a state 1.25 periods after the last step gives the law one period, not 1.25."""
     ctrl = _Scripted(lambda k: np.zeros(7))
-    rig = _zero_rig(ctrl, **{"supervisor.gap_s": DT128, "supervisor.min_step_rate_hz": 0.0}).active(5)
-    rig.loop.update(rig.t + DT128)  # missed: no state
-    rig.t += DT128
-    rig.period()
-    assert ctrl.dts[-1] == DT128, ctrl.dts[-3:]
+    rig = _zero_rig(ctrl, **{"supervisor.gap_s": 1.4 * DT128, "supervisor.min_step_rate_hz": 0.0}).active(5)
+    rig.period(dt=1.25 * DT128)
+    assert rig.loop.mode == Mode.ACTIVE and ctrl.dts[-1] == DT128, (rig.loop.reason, ctrl.dts[-3:])
+    wide = _Scripted(lambda k: np.zeros(7))
+    rig = _zero_rig(wide, **{"supervisor.gap_s": 2.5 * DT128, "supervisor.min_step_rate_hz": 0.0}).active(5)
+    rig.period(dt=1.25 * DT128)
+    assert wide.dts[-1] == 1.25 * DT128, wide.dts[-3:]
 
 
 def test_a_velocity_fault_after_a_re_entry_is_not_blamed_on_the_torque_execution() -> None:
@@ -1855,3 +1857,82 @@ def test_a_velocity_fault_after_a_re_entry_is_not_blamed_on_the_torque_execution
     assert rig.loop.mode in (Mode.RECOVERING, Mode.ACTIVE), rig.loop.reason
     rig.period(qd=fast)
     assert rig.loop.reason == "joint 1 moves at 1.60 rad/s (> 1.50)", rig.loop.reason
+
+
+def test_an_inhibit_while_tracking_holds_the_last_state_received_before_it() -> None:
+    """An inhibit 2 ms after the last state: that state's q is held in the same period (the robot's own servo)."""
+    rig = _zero_rig().active(30)
+    q = np.full(7, 0.01)
+    rig.period(q=q)
+    rig.loop.set_inhibit("robot off", rig.t + 0.002)
+    out = rig.loop.update(rig.t + 0.002)
+    assert out.mode == "position"
+    np.testing.assert_array_equal(out.command, q)
+
+
+def test_a_re_entry_is_rate_limited_both_ways_and_ends_only_when_the_torque_caught_up() -> None:
+    """Re-entry ramps to ±40 N·m by torque_rate_limit × dt a period, RECOVERING past the blend until there, then ACTIVE."""
+    for sign in (1.0, -1.0):
+        tau = np.zeros(7)
+        tau[0] = 40.0 * sign
+        over = {"supervisor.torque_rate_limit": [32.0] * 7, "supervisor.settle_time_s": 0.25,
+                "supervisor.hold_time_s": 0.0625, "supervisor.min_step_rate_hz": 0.0}
+        rig = _zero_rig(_Scripted(lambda k, tau=tau: tau.copy()), **over).active(5)
+        rig.loop.set_inhibit("robot off", rig.t)
+        rig.period()
+        rig.loop.set_inhibit(None, rig.t)
+        rig.loop.pop_events()
+        sent, modes, lines = [], [], []
+        for _ in range(220):
+            out = rig.period()
+            if out.mode == "torque":
+                sent.append(out.command[0])
+                modes.append(out.supervisor)
+            lines += rig.loop.pop_events()
+        step = 32.0 * DT128  # [N·m] 0.25 a period
+        n = 160  # periods to reach 40 N·m at 0.25 a period (1.25 s, past the 0.25 s blend)
+        np.testing.assert_allclose(sent[:n], sign * step * np.arange(1, n + 1), atol=1e-12)
+        assert set(modes[:n - 1]) == {Mode.RECOVERING} and modes[n] == Mode.ACTIVE, modes[n - 2:n + 2]
+        assert rig.loop.reason == "tracking"
+        assert [e for e in lines if e[1].startswith("ACTIVE")] == [("info", "ACTIVE: back on the trajectory")]
+
+
+def test_the_blended_reference_rates_are_the_derivatives_of_the_blended_position() -> None:
+    """While RECOVERING, Output.qd_r and qdd_r are the time derivatives of q_r and qd_r (central differences)."""
+    rig = _zero_rig(**{"supervisor.path_tolerance": [1.0] * 7, "supervisor.settle_time_s": 1.0})
+    q = np.zeros(7)
+    q[0] = 0.05
+    outs = [rig.period(q=q) for _ in range(40)]
+    assert {o.supervisor for o in outs} == {Mode.RECOVERING}
+    for k in range(10, 30):
+        qd_fd = (outs[k + 1].q_r - outs[k - 1].q_r) / (2 * DT128)
+        qdd_fd = (outs[k + 1].qd_r - outs[k - 1].qd_r) / (2 * DT128)
+        np.testing.assert_allclose(outs[k].qd_r, qd_fd, atol=1e-4)
+        np.testing.assert_allclose(outs[k].qdd_r, qdd_fd, atol=1e-3)
+    assert np.abs(outs[20].qdd_r[0]) > 1e-2  # a blend that accelerates: the sign of q̈ is seen
+
+
+def test_a_law_output_above_the_upper_limit_is_clamped_and_one_exactly_at_it_is_not_saturated() -> None:
+    """+10 × the limit is sent as the limit (saturated); exactly the limit is sent as is, not marked (as saturate())."""
+    from baxter_model.joints import TORQUE_LIMITS
+
+    for value, saturated in ((10 * TORQUE_LIMITS[2], True), (TORQUE_LIMITS[2], False)):
+        tau = np.zeros(7)
+        tau[2] = value
+        out = _zero_rig(_Scripted(lambda k, tau=tau: tau.copy())).period()
+        assert out.command[2] == TORQUE_LIMITS[2] and bool(out.saturated[2]) == saturated
+
+
+def test_a_robot_that_does_not_move_under_torque_is_inhibited_by_the_execution_check() -> None:
+    """Constant 10 N·m and a state that never changes: HOLD under the 'execution' inhibit with the monitor's text."""
+    rig = _zero_rig(_Scripted(lambda k: np.full(7, 10.0)), **{"supervisor.check_torque_execution": True})
+    lines = []
+    for _ in range(128):
+        rig.period()
+        lines += rig.loop.pop_events()
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert rig.loop.mode == Mode.HOLD and "execution" in rig.loop.inhibited, rig.loop.reason
+    assert rig.loop.reason == rig.loop.inhibited["execution"] and rig.loop.reason.startswith("commands are not executed: joint "), \
+        rig.loop.reason
+    assert any(t.endswith("no re-entry until a new trajectory") for _lvl, t in lines), lines
