@@ -117,6 +117,10 @@ def test_yaml_round_trip(tmp_path) -> None:  # noqa: ANN001
     u = JointTrajectory.from_yaml(path)
     for ti in np.linspace(0, 2.5, 11):
         np.testing.assert_allclose(u.sample(ti)[0], t.sample(ti)[0], atol=1e-12)
+    missing = tmp_path / "missing.yaml"
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory.from_yaml(missing)
+    assert str(err.value) == f"trajectory file {missing}: No such file or directory"
     bad = tmp_path / "bad.yaml"
     bad.write_text("joint_names: [a\n")
     with pytest.raises(TrajectoryError, match="invalid YAML"):
@@ -332,10 +336,17 @@ def test_from_dict_takes_the_message_fields_times_and_given_rates_in_joint_order
     np.testing.assert_array_equal(t.accelerations[0], a[0][::-1])
     plain = JointTrajectory.from_dict(_doc(points=[_pt(0.0), _pt(1.0), _pt(2.0)]))
     np.testing.assert_array_equal(plain.accelerations, np.zeros((3, 7)))
+    vel_only = JointTrajectory.from_dict(_doc(points=[_pt(0.0, velocities=v[0]), _pt(1.0, velocities=v[1])]))
+    np.testing.assert_array_equal(vel_only.velocities[0], v[0])
+    np.testing.assert_array_equal(vel_only.accelerations, np.zeros((2, 7)))
 
 
 def test_from_yaml_names_the_file_in_a_refusal_and_passes_check_limits(tmp_path) -> None:  # noqa: ANN001
     """A refusal from a file names it; check_limits=False loads a file whose point is beyond a joint limit."""
+    missing = tmp_path / "missing.yaml"
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory.from_yaml(missing)
+    assert str(err.value) == f"trajectory file {missing}: No such file or directory"
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump({"joint_names": J}))
     with pytest.raises(TrajectoryError) as err:
@@ -453,6 +464,9 @@ def test_default_velocities_are_the_mean_slope_where_it_keeps_its_sign_else_zero
     p[:, 0] = [0.0, 0.2, 0.6, 0.2]
     t = JointTrajectory([0.0, 1.0, 2.0, 4.0], p)
     np.testing.assert_allclose(t.velocities[:, 0], [0.0, 0.3, 0.0, 0.0], atol=1e-15)
+    p[3, 0] = 1.4  # slopes 0.2, 0.4, 0.4: each interior point its own two neighbours' mean
+    np.testing.assert_allclose(JointTrajectory([0.0, 1.0, 2.0, 4.0], p).velocities[:, 0], [0.0, 0.3, 0.4, 0.0],
+                               atol=1e-15)
     three = JointTrajectory([0.0, 1.0, 2.0], p[:3])
     np.testing.assert_allclose(three.velocities[:, 0], [0.0, 0.3, 0.0], atol=1e-15)
     np.testing.assert_array_equal(three.velocities[:, 1:], 0.0)
@@ -460,15 +474,18 @@ def test_default_velocities_are_the_mean_slope_where_it_keeps_its_sign_else_zero
 
 def test_a_rest_to_rest_segment_too_fast_is_refused_at_its_midpoint_and_its_peak_speed_is_reported() -> None:
     """S0 resting, then 0.8533 rad in the 2nd second: peak 1.875 × 0.8533 = 1.600 rad/s at t = 1.5 s, refused."""
-    p = np.tile(Q0, (3, 1))
-    p[2, 0] = Q0[0] + 1.6 / 1.875
-    with pytest.raises(TrajectoryError) as err:
-        JointTrajectory([0.0, 1.0, 2.0], p)
-    assert str(err.value) == ("velocities[right_s0]: the path needs 1.600 rad/s at t=1.500 s, above the joint's "
-                              "velocity limit 1.5 rad/s (slow it down)")
+    for sign in (1.0, -1.0):  # up and down: the larger of the two extremes is the one judged
+        p = np.tile(Q0, (3, 1))
+        p[2, 0] = Q0[0] + sign * 1.6 / 1.875
+        with pytest.raises(TrajectoryError) as err:
+            JointTrajectory([0.0, 1.0, 2.0], p)
+        assert str(err.value) == ("velocities[right_s0]: the path needs 1.600 rad/s at t=1.500 s, above the joint's "
+                                  "velocity limit 1.5 rad/s (slow it down)")
     loose = JointTrajectory([0.0, 1.0, 2.0], p, check_limits=False)
     np.testing.assert_allclose(loose.peak_speeds(), [1.6, 0, 0, 0, 0, 0, 0], atol=1e-9)
     np.testing.assert_array_equal(JointTrajectory([0.0], [Q0]).peak_speeds(), np.zeros(7))
+    two = JointTrajectory([0.0, 1.0], [Q0, Q0 + 0.1])
+    np.testing.assert_allclose(two.peak_speeds(), np.full(7, 0.1875), rtol=1e-9)  # 1.875 × 0.1 rad / 1 s
 
 
 def test_the_first_waypoints_velocity_is_sampled_at_its_time_and_a_single_point_holds() -> None:
@@ -511,7 +528,7 @@ def test_with_start_prepends_a_rest_at_q0_from_t0_only_when_the_first_point_is_l
 
 
 def test_scaled_and_time_scaled_copies() -> None:
-    """scaled(0.5) halves motion and rates about a point; time_scaled(2) halves times, ×2 q̇, ×4 q̈; factor 0 refused."""
+    """scaled(0.5) halves motion and rates about a point; time_scaled(3) divides times, ×3 q̇, ×9 q̈; 0 is refused."""
     t = _rich()
     half = t.scaled(0.5)
     np.testing.assert_allclose(half.positions, t.positions[0] + 0.5 * (t.positions - t.positions[0]))
@@ -519,10 +536,32 @@ def test_scaled_and_time_scaled_copies() -> None:
     np.testing.assert_allclose(half.accelerations, 0.5 * t.accelerations)
     about = t.scaled(0.5, about=Q0)
     np.testing.assert_allclose(about.positions, Q0 + 0.5 * (t.positions - Q0))
-    fast = t.time_scaled(2.0)
-    np.testing.assert_array_equal(fast.times, t.times / 2)
-    np.testing.assert_allclose(fast.velocities, 2 * t.velocities)
-    np.testing.assert_allclose(fast.accelerations, 4 * t.accelerations)
+    fast = t.time_scaled(3.0)
+    np.testing.assert_array_equal(fast.times, t.times / 3)
+    np.testing.assert_allclose(fast.velocities, 3 * t.velocities)
+    np.testing.assert_allclose(fast.accelerations, 9 * t.accelerations)
+    np.testing.assert_array_equal(t.time_scaled(0.5).times, t.times * 2)  # slower is a factor below 1
     with pytest.raises(TrajectoryError) as err:
         t.time_scaled(0.0)
     assert str(err.value) == "factor: expected > 0, got 0.0"
+
+
+@pytest.mark.parametrize("side", ["lower", "upper"])
+def test_a_path_that_overshoots_a_limit_between_its_points_is_refused_with_its_extreme_and_when(side: str) -> None:
+    """E1 1 cm inside its limit, leaving at 0.5 rad/s toward it: refused, the dip's value and time as sampled here."""
+    lim = Q_LOWER[3] if side == "lower" else Q_UPPER[3]
+    sign = -1.0 if side == "lower" else 1.0
+    p = np.tile(Q0, (2, 1))
+    p[:, 3] = lim - sign * 0.01
+    v = np.zeros((2, 7))
+    v[:, 3] = [sign * 0.5, -sign * 0.5]
+    with pytest.raises(TrajectoryError) as err:
+        JointTrajectory([0.0, 1.0], p, v)
+    ts = np.arange(0.0, 1.0, 1e-4)
+    path = JointTrajectory([0.0, 1.0], p, v, check_limits=False).sample_many(ts)[0][:, 3]
+    k = int(np.argmin(path) if side == "lower" else np.argmax(path))
+    text = str(err.value)
+    assert text.startswith("positions[right_e1]: the interpolated path leaves the joint limits at t="), text
+    t_found = float(text.split("t=")[1].split(" s")[0])
+    value = float(text.split("(")[1].split(" rad")[0])
+    assert abs(t_found - ts[k]) <= 0.011 and abs(value - path[k]) <= 1e-4, (text, ts[k], path[k])
