@@ -1540,24 +1540,26 @@ def test_a_hold_that_is_not_a_tracking_fault_is_a_warning_and_holds_the_last_sta
     """Stale state, stall and starved loop: a warning, no re-entry used, the last state's q held with its stamp."""
     rig = _zero_rig(**{"supervisor.min_step_rate_hz": 1e5 if fault == "starved" else 0.0})
     q = np.full(7, 0.01)
-    for k in range(140 if fault == "starved" else 30):
+    for k in range(140 if fault == "starved" else 30):  # each state stamped 2 ms and received 1 ms before its period
         rig.t += DT128
         if fault != "starved" or k % 2 == 0:  # starved: a new state every other period, 64 Hz
-            rig.loop.offer_state(q, np.zeros(7), rig.t - 0.001, rig.t)
-            stamp = rig.t - 0.001
+            rig.loop.offer_state(q, np.zeros(7), rig.t - 0.002, rig.t - 0.001)
+            stamp = rig.t - 0.002
         out = rig.loop.update(rig.t)
         if rig.loop.mode == Mode.HOLD:
             break
     events = _events(rig)
     if fault == "stale":
-        for _ in range(10):  # the loop runs on, no state comes
+        for _ in range(10):  # the loop runs on, no state comes: the output of the period that holds
             rig.t += DT128
             out = rig.loop.update(rig.t)
+            if rig.loop.mode == Mode.HOLD:
+                break
     elif fault == "stall":
         rig.t += 0.2  # nothing ran for 0.2 s; the state comes 2 ms before the period
-        rig.loop.offer_state(q, np.zeros(7), rig.t - 0.001, rig.t)
+        rig.loop.offer_state(q, np.zeros(7), rig.t - 0.002, rig.t)
         out = rig.loop.update(rig.t + 0.002)
-        stamp = rig.t - 0.001
+        stamp = rig.t - 0.002
     assert rig.loop.mode == Mode.HOLD, rig.loop.reason
     assert out.mode == "position" and out.stamp == stamp, out
     np.testing.assert_array_equal(out.command, q)
@@ -1569,13 +1571,16 @@ def test_a_hold_that_is_not_a_tracking_fault_is_a_warning_and_holds_the_last_sta
 def test_the_starved_hold_names_the_floor_at_0_6_times_the_control_rate() -> None:
     """min_step_rate_hz far above the rate: the floor is 0.6 × 128 Hz = 76.8, named in the whole warning."""
     rig = _zero_rig(**{"supervisor.min_step_rate_hz": 1e5})
+    first = None
     for k in range(140):
         rig.t += DT128
         if k % 2 == 0:  # a new state every other period: 64 Hz
             rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
-        rig.loop.update(rig.t)
+        out = rig.loop.update(rig.t)
+        first = rig.t if first is None and out.mode == "torque" else first
         if rig.loop.mode == Mode.HOLD:
             break
+    assert rig.t - first == 0.5  # judged as soon as a whole rate_window_s of history exists
     (level, text), = [e for e in _events(rig) if e[1].startswith("HOLD")]
     assert level == "warning"
     assert text.startswith("HOLD: the law ran on 64 new states per second over the last 0.5 s (< 76.8, "
@@ -1789,11 +1794,13 @@ def test_an_accepted_trajectory_half_a_second_late_says_so() -> None:
 def test_a_first_point_too_far_names_its_distance_from_the_joint() -> None:
     """A first point at t = 0.1 s, 0.5 rad from the arm on joint 2 (others close): the warning says 28.6° and joint 2."""
     rig = _zero_rig()
-    target = np.zeros(7)
-    target[1] = 0.5
-    rig.loop.set_trajectory(JointTrajectory([0.1, 2.0], [target, target]), 0.0, 0.0)
+    target, then = np.zeros(7), np.zeros(7)
+    target[1], then[1] = 0.6, 0.3
+    rig.loop.set_trajectory(JointTrajectory([0.1, 2.0], [target, then]), 0.0, 0.0)
     _events(rig)
-    rig.period()
+    arm = np.zeros(7)
+    arm[1] = 0.1  # 0.5 rad from the first point
+    rig.period(q=arm)
     texts = [t for _lvl, t in _events(rig)]
     assert any(t.startswith("trajectory: its first point is 28.6° from joint 2, too far") for t in texts), texts
 
@@ -1921,6 +1928,10 @@ def test_a_law_output_above_the_upper_limit_is_clamped_and_one_exactly_at_it_is_
         tau[2] = value
         out = _zero_rig(_Scripted(lambda k, tau=tau: tau.copy())).period()
         assert out.command[2] == TORQUE_LIMITS[2] and bool(out.saturated[2]) == saturated
+    both = np.zeros(7)
+    both[2], both[3] = 10 * TORQUE_LIMITS[2], TORQUE_LIMITS[3]  # one beyond, one exactly at its limit
+    out = _zero_rig(_Scripted(lambda k: both.copy())).period()
+    assert out.saturated.tolist() == [False, False, True, False, False, False, False]
 
 
 def test_a_robot_that_does_not_move_under_torque_is_inhibited_by_the_execution_check() -> None:
@@ -1936,3 +1947,99 @@ def test_a_robot_that_does_not_move_under_torque_is_inhibited_by_the_execution_c
     assert rig.loop.reason == rig.loop.inhibited["execution"] and rig.loop.reason.startswith("commands are not executed: joint "), \
         rig.loop.reason
     assert any(t.endswith("no re-entry until a new trajectory") for _lvl, t in lines), lines
+
+
+def test_a_state_at_the_instant_of_the_lift_counts_as_after_it_for_the_re_entry() -> None:
+    """The one state received at the lift's instant is enough: with a long state_timeout_s the loop re-enters on it."""
+    rig = _zero_rig(**{"state_timeout_s": 2.0, "supervisor.hold_time_s": 0.0625,
+                       "supervisor.min_step_rate_hz": 0.0, "supervisor.gap_s": 2.0}).active(30)
+    rig.loop.set_inhibit("robot off", rig.t)
+    rig.period()
+    rig.t += DT128
+    rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
+    rig.loop.set_inhibit(None, rig.t)
+    modes = [rig.loop.update(rig.t + k * DT128).supervisor for k in range(0, 12)]
+    assert Mode.RECOVERING in modes, modes
+
+
+def test_a_step_rate_floor_of_one_hertz_holds_a_loop_that_steps_every_1_5_s_and_keeps_holding() -> None:
+    """min_step_rate_hz = 1 over 10 s: states every 1.5 s (0.7 Hz) hold once a window is full, and no re-entry."""
+    over = {"state_timeout_s": 2.0, "supervisor.gap_s": 2.0, "supervisor.min_step_rate_hz": 1.0,
+            "supervisor.rate_window_s": 10.0, "supervisor.hold_time_s": 0.0625}
+    rig = _zero_rig(**over)
+    modes = []
+    for k in range(int(16.0 * R128)):
+        rig.t += DT128
+        if k % 192 == 0:  # every 1.5 s
+            rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
+        modes.append(rig.loop.update(rig.t).supervisor)
+    first = modes.index(Mode.HOLD)
+    assert rig.loop.reason.startswith("the law ran on 1 new states per second over the last 10 s (< 1, ")
+    assert set(modes[first:]) == {Mode.HOLD}, set(modes[first:])
+
+
+def test_re_entry_after_a_starved_hold_needs_exactly_four_thirds_of_the_floor() -> None:
+    """Floor 48 Hz: a loop back at 64 Hz (exactly 4/3 of it) re-enters; the rate is judged inclusive."""
+    over = {"supervisor.min_step_rate_hz": 48.0, "supervisor.hold_time_s": 0.0625}
+    rig = _zero_rig(**over)
+    for k in range(200):  # 32 Hz: held
+        rig.t += DT128
+        if k % 4 == 0:
+            rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
+        rig.loop.update(rig.t)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("the law ran on"), rig.loop.reason
+    modes = []
+    for k in range(200):  # 64 Hz
+        rig.t += DT128
+        if k % 2 == 0:
+            rig.loop.offer_state(np.zeros(7), np.zeros(7), rig.t, rig.t)
+        modes.append(rig.loop.update(rig.t).supervisor)
+    assert Mode.RECOVERING in modes, rig.loop.reason
+
+
+def test_a_trajectory_waiting_in_idle_runs_after_a_confirmed_position_jump() -> None:
+    """States that jump and confirm it while IDLE (a restart) do not keep the law from running afterwards."""
+    scen = Scenario.load(None, {"control_rate_hz": R128, "supervisor.check_torque_execution": False})
+    loop = TrackingLoop(make_controller("dac", scen), LoopConfig.from_values(scen.params))
+    far = np.zeros(7)
+    far[0] = 0.5
+    t = 1.0
+    loop.offer_state(np.zeros(7), np.zeros(7), t, t)
+    for _ in range(int(loop.cfg.jump_confirm_states)):
+        t += DT128
+        loop.offer_state(far, np.zeros(7), t, t)
+    loop.set_trajectory(JointTrajectory([0.0, 60.0], [far, far]), 0.0, t)
+    sent = []
+    for _ in range(5):
+        t += DT128
+        loop.offer_state(far, np.zeros(7), t, t)
+        sent.append(loop.update(t).mode)
+    assert sent == ["torque"] * 5, (sent, loop.reason)
+
+
+def test_a_trajectory_at_t0_faster_than_a_lowered_velocity_limit_is_not_blended_with_a_warning() -> None:
+    """velocity_limit_factor 0.5 and a first point at t = 0: no 'too far to reach' warning (that is for later points)."""
+    rig = _zero_rig(**{"supervisor.velocity_limit_factor": 0.5})
+    end = np.zeros(7)
+    end[0] = 1.0
+    rig.loop.set_trajectory(JointTrajectory([0.0, 1.5], [np.zeros(7), end]), 0.0, 0.0)
+    _events(rig)
+    rig.period()
+    assert not any("too far" in t for _lvl, t in _events(rig))
+
+
+def test_a_joint_running_away_in_the_direction_of_its_command_is_a_velocity_mode_robot() -> None:
+    """S0 at 1.3 rad/s along a 10 N·m command, the reference at rest: inhibited at once as a velocity-mode robot."""
+    tau = np.zeros(7)
+    tau[0] = 10.0
+    rig = _zero_rig(_Scripted(lambda k: tau.copy()), **{"supervisor.check_torque_execution": True}).active(3)
+    qd = np.zeros(7)
+    qd[0] = 1.3
+    q = np.zeros(7)
+    for _ in range(5):
+        q = q + qd * DT128
+        rig.period(q=q, qd=qd)
+        if rig.loop.mode == Mode.HOLD:
+            break
+    assert "execution" in rig.loop.inhibited, rig.loop.reason
+    assert "joint 1 runs at 1.30 rad/s in the direction of its 10.00 N·m command" in rig.loop.reason
