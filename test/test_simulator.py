@@ -317,3 +317,242 @@ def test_a_hand_on_the_cuff_is_zero_g_unless_suppressed() -> None:
             sim.advance(CUFF_SUPPRESS_WINDOW_S / 4)
         moved[suppress] = abs(sim.true_state()[0][6] - q0[6])
     assert moved[True] > 0.5 and moved[False] < 0.05, moved
+
+
+# ----- the robot's rules at their edges, with their whole texts (issue 21, mutation survivors) -----
+def _raises(exc: type, fn, *args, **kw) -> str:  # noqa: ANN001
+    with pytest.raises(exc) as err:
+        fn(*args, **kw)
+    return str(err.value)
+
+
+def test_sim_settings_refuse_bad_values_by_name_and_take_the_edges() -> None:
+    """SimSettings: 6 values named per field; motor limits > 0 (0.5 taken), friction ≥ 0 (0 taken), finite noise ≥ 0."""
+    assert _raises(ShapeError, SimSettings, friction_c1=[0.0] * 6).startswith("friction.c1: expected 7 values")
+    assert _raises(ShapeError, SimSettings, torque_limits=[1.0] * 6).startswith("torque_limits: expected 7 values")
+    assert _raises(ConfigError, SimSettings, motor_limits=[0.0] + [1.0] * 6) == "motor_limits: expected values > 0 N·m"
+    assert _raises(ConfigError, SimSettings, friction_c1=[-0.1] + [0.0] * 6) == "friction.c1: expected values >= 0"
+    assert _raises(ConfigError, SimSettings, noise_q_std=float("nan")) == \
+        "noise_q_std: expected a finite value >= 0, got nan"
+    assert _raises(ConfigError, SimSettings, noise_qd_std=-1.0) == "noise_qd_std: expected a finite value >= 0, got -1.0"
+    ok = SimSettings(motor_limits=[0.5] * 7, friction_c1=[0.0] * 7, noise_q_std=0.0, friction_c2=0.0)
+    assert ok.motor_limits.tolist() == [0.5] * 7
+
+
+def test_a_simulator_keeps_its_settings_and_starts_enabled_unstopped_with_the_e_stop_released() -> None:
+    """A simulator built with settings keeps them; it starts enabled, not stopped or in error, e-stop unpressed."""
+    from baxter_sim.simulator import ESTOP_BUTTON_UNPRESSED, ESTOP_SOURCE_NONE
+
+    sim = build_simulator(Scenario.load(None, {"friction.c1": [0.25] * 7}))
+    assert sim.settings.friction_c1.tolist() == [0.25] * 7
+    assert sim.enabled is True and sim.stopped is False and sim.error is False and sim.cuff_grasped is False
+    assert sim.estop_button == ESTOP_BUTTON_UNPRESSED and sim.estop_source == ESTOP_SOURCE_NONE
+    assert sim.mode == POSITION and sim.timeouts == 0 and sim.last_command_t == 0.0
+    np.testing.assert_array_equal(sim.tau_cmd, np.zeros(7))
+
+
+@pytest.mark.parametrize("side", ["lower", "upper"])
+def test_reset_takes_a_start_at_a_joint_limit_and_refuses_one_beyond_it(side: str) -> None:
+    """reset: E1 at its limit ± 1e-9 is taken, 1e-6 beyond refused naming joint, value and limits; q̇0 is applied."""
+    from baxter_model.joints import Q_LOWER, Q_UPPER
+
+    sim = _sim()
+    lim = Q_LOWER[3] if side == "lower" else Q_UPPER[3]
+    sign = -1.0 if side == "lower" else 1.0
+    q = np.zeros(7)
+    for v in (lim, lim + sign * 1e-9):
+        q[3] = v
+        sim.reset(q)
+    q[3] = lim + sign * 1e-6
+    assert _raises(ConfigError, sim.reset, q) == (f"initial_positions: joint 4 at {q[3]:.3f} rad is outside its "
+                                                  f"limits [{Q_LOWER[3]:.3f}, {Q_UPPER[3]:.3f}] rad")
+    qd0 = np.linspace(-0.1, 0.1, 7)
+    sim.reset(Q0, qd0)
+    np.testing.assert_allclose(sim.true_state()[1], qd0)
+    assert _raises(ShapeError, sim.reset, Q0, [0.0] * 6).startswith("qd0: ")
+    assert _raises(ShapeError, sim.reset, [0.0] * 6).startswith("q0: ")
+
+
+def test_a_robot_that_is_not_enabled_says_why_it_ignores_a_command() -> None:
+    """Disabled, stopped or in error: the command is refused with that word first and how to enable."""
+    tail = ": the robot ignores commands until enabled (on /robot/set_super_enable)"
+    sim = _sim()
+    sim.set_enabled(False)
+    assert sim.apply_command(TORQUE_MODE, NAMES, [0.0] * 7) == "disabled" + tail
+    sim = _sim()
+    sim.set_error(True)
+    assert sim.apply_command(TORQUE_MODE, NAMES, [0.0] * 7) == "in error" + tail
+    assert sim.set_enabled(True) == "enable refused: the robot is in error (reset it first: /robot/set_super_reset)"
+    sim = _sim()
+    sim.stop()
+    assert sim.apply_command(TORQUE_MODE, NAMES, [0.0] * 7) == "stopped" + tail
+    assert sim.set_enabled(True) == "enable refused: the robot is stopped (reset it first: /robot/set_super_reset)"
+    from baxter_sim.simulator import ESTOP_SOURCE_UNKNOWN
+
+    assert sim.estop_source == ESTOP_SOURCE_UNKNOWN
+    sim.press_estop()
+    assert sim.super_reset() == "reset refused: the e-stop is pressed (release it, then reset)"
+
+
+def test_implausible_commands_are_refused_naming_the_value_joint_and_limit() -> None:
+    """A torque beyond 10× its limit and a velocity beyond 10× its limit are refused with the numbers."""
+    from baxter_sim.command import VELOCITY_MODE
+
+    sim = _sim()
+    tau = [0.0] * 7
+    tau[1] = 600.0
+    assert sim.apply_command(TORQUE_MODE, NAMES, tau) == \
+        "command: torque 600 N·m for joint 2 is implausible (more than 10× its limit 50)"
+    qd = [0.0] * 7
+    qd[0] = -20.0
+    assert sim.apply_command(VELOCITY_MODE, NAMES, qd) == \
+        "command: velocity -20 rad/s for joint 1 is implausible (more than 10× its limit 1.5)"
+
+
+def test_enabling_an_enabled_robot_keeps_its_torque_mode() -> None:
+    """set_enabled(True) on an enabled robot in torque mode changes nothing; disabling it holds position."""
+    sim = _sim()
+    sim.command_torque(np.zeros(7))
+    assert sim.set_enabled(True) is None and sim.mode == TORQUE
+    sim.set_enabled(False)
+    assert sim.mode == POSITION
+
+
+def test_the_command_timeout_and_the_speed_ratio_take_their_lower_edges() -> None:
+    """The command timeout takes its lowest value (1 ms) and the speed ratio 0; beyond, refused with the value."""
+    from baxter_sim.params import COMMAND_TIMEOUT_RANGE_S
+
+    sim = _sim()
+    sim.set_command_timeout(COMMAND_TIMEOUT_RANGE_S[0])
+    assert sim.command_timeout_s == COMMAND_TIMEOUT_RANGE_S[0]
+    sim.set_speed_ratio(0.0)
+    assert sim.speed_ratio == 0.0
+    assert _raises(ConfigError, sim.set_speed_ratio, 1.5) == "speed ratio: expected a value in [0, 1], got 1.5"
+
+
+def test_velocity_commands_are_clamped_both_ways_and_a_converted_torque_becomes_one() -> None:
+    """Velocity targets are clamped to ±the limits; with bridge_safe_cmd a torque command is that velocity target."""
+    from baxter_model.joints import QD_LIMITS
+
+    sim = _sim()
+    sim.command_velocity(np.full(7, -10.0))
+    np.testing.assert_array_equal(sim.qd_des, -QD_LIMITS)
+    sim = _sim(bridge_safe_cmd=True)
+    out = sim.command_torque(np.full(7, 0.5))
+    assert sim.mode == "velocity"
+    np.testing.assert_array_equal(out, np.full(7, 0.5))
+
+
+def test_position_commands_move_the_setpoint_at_the_speed_ratio_both_ways_from_where_the_arm_is() -> None:
+    """The position setpoint moves ratio × dt × q̇_max a step both ways, from the arm after torque mode; raw jumps."""
+    from baxter_model.joints import QD_LIMITS
+
+    sim = _sim()
+    sim.set_speed_ratio(0.5)
+    reach = 0.5 * sim.backend.dt * QD_LIMITS
+    for sign in (1.0, -1.0):
+        start = sim.q_servo.copy()
+        sim.command_position(start + sign * 0.3)
+        sim.physics_step()
+        np.testing.assert_allclose(sim.q_servo - start, sign * reach, rtol=1e-12)
+    before = sim.q_servo.copy()
+    sim.command_position(before + 0.1)  # a new target in position mode: the setpoint is kept
+    np.testing.assert_array_equal(sim.q_servo, before)
+    sim.command_torque(np.zeros(7))
+    sim.advance(0.05)
+    sim.command_position(Q0)
+    np.testing.assert_array_equal(sim.q_servo, sim.true_state()[0])
+    sim.command_position(Q0 + 0.05, raw=True)
+    np.testing.assert_array_equal(sim.q_servo, Q0 + 0.05)
+
+
+def test_the_command_timeout_holds_after_it_and_counts_each_time() -> None:
+    """Torque mode lasts up to the timeout without a command; two steps past it the arm holds, said in full, counted."""
+    sim = _sim()
+    sim.set_command_timeout(0.25)
+    dt = sim.backend.dt
+    for k in (1, 2):
+        sim.command_torque(np.zeros(7))
+        start = sim.time
+        while sim.time - start < 0.25 - dt / 2:
+            sim.physics_step()
+        assert sim.mode == TORQUE, sim.time - start
+        sim.advance(2 * dt)
+        assert sim.mode == POSITION and sim.timeouts == k
+    assert sim.events[-1] == "no joint command for 0.25 s: leaving torque mode, holding position"
+
+
+def test_friction_opposes_the_motion() -> None:
+    """Eq. 2 with c1 = 5 N·m: a joint moving at 0.5 rad/s in zero-torque mode slows faster than without friction."""
+    speeds = []
+    for c1 in (0.0, 5.0):
+        sim = _sim(friction_c1=np.full(7, c1))
+        qd0 = np.zeros(7)
+        qd0[0] = 0.5
+        sim.reset(Q0, qd0)
+        sim.command_torque(np.zeros(7))
+        sim.advance(0.05)
+        speeds.append(sim.true_state()[1][0])
+    assert 0.0 <= speeds[1] < speeds[0] - 0.05, speeds
+
+
+def test_position_mode_keeps_gravity_compensation_while_torque_mode_suppression_removes_it() -> None:
+    """Suppression requests remove g(q) from torque commands only: a position hold does not sag; torque mode does."""
+    sag = {}
+    for mode in ("position", "torque"):
+        sim = _sim()
+        if mode == "torque":
+            sim.command_torque(np.zeros(7))
+        for _ in range(int(0.3 / sim.backend.dt)):
+            sim.suppress_gravity_compensation()
+            if mode == "torque" and sim.time - sim.last_command_t > 0.1:
+                sim.command_torque(np.zeros(7))
+            sim.physics_step()
+        assert sim.gravity_compensation is False
+        sag[mode] = abs(sim.true_state()[0][1] - Q0[1])
+    assert sag["position"] < 0.02 < sag["torque"], sag
+
+
+def test_the_motor_limit_clamps_the_total_torque_both_ways_and_counts_the_steps() -> None:
+    """S1 at −50 N·m plus its −56 N·m of gravity compensation is clamped at the 100 N·m motor limit; ±5 at 5 N·m."""
+    sim = _sim()
+    tau = np.zeros(7)
+    tau[1] = -50.0
+    sim.command_torque(tau)
+    sim.physics_step()
+    sim.physics_step()
+    assert sim.tau_applied[1] == -MOTOR_LIMITS[1] and sim.saturated_steps == 2
+    for sign in (1.0, -1.0):
+        low = _sim(motor_limits=np.full(7, 5.0))
+        low.command_torque(sign * np.full(7, 5.0))
+        low.physics_step()
+        assert (np.abs(low.tau_applied) <= 5.0).all() and (sign * low.tau_applied).max() == 5.0
+
+
+def test_measurement_noise_has_its_std_from_the_seed_and_none_when_off() -> None:
+    """noise_q_std 0.01 and noise_qd_std 0.05: 4000 samples have those stds (±10 %), the same after a reset; 0: exact."""
+    sim = _sim(noise_q_std=0.01, noise_qd_std=0.05, seed=3)
+    q_true, qd_true = sim.true_state()
+    samples = [sim.measure() for _ in range(4000)]
+    dq = np.array([s[0] for s in samples]) - q_true
+    dqd = np.array([s[1] for s in samples]) - qd_true
+    assert abs(dq.std() / 0.01 - 1) < 0.1 and abs(dqd.std() / 0.05 - 1) < 0.1
+    sim.reset(Q0)
+    again = sim.measure()
+    sim.reset(Q0)
+    np.testing.assert_array_equal(sim.measure()[0], again[0])  # the seed restarts the noise
+    quiet = _sim()
+    np.testing.assert_array_equal(quiet.measure()[0], quiet.true_state()[0])
+    np.testing.assert_array_equal(quiet.measure()[1], quiet.true_state()[1])
+
+
+def test_a_scheduled_payload_change_happens_at_its_time() -> None:
+    """schedule_payload_change(0.1 s, 2 kg): the model is the 2 kg one from the step at 0.1 s on, not before."""
+    sim = _sim()
+    sim.schedule_payload_change(0.1, 2.0)
+    loaded = sim.backend._model_for(2.0)
+    while sim.time < 0.1 - 1e-9:
+        assert sim.backend.model is not loaded
+        sim.physics_step()
+    sim.physics_step()
+    assert sim.backend.model is loaded
