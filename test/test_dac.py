@@ -356,3 +356,72 @@ def test_dac_gains_missing_from_a_mapping_are_named() -> None:
     values = {n: getattr(TABLE2, n) for n in GAIN_NAMES if n not in ("p2", "lambda2")}
     with pytest.raises(ConfigError, match=r"^DAC gains: missing \['p2', 'lambda2'\]$"):
         DacGains.from_mapping(values)
+
+
+# ----- the bounds and anti-windup on both sides, eq. 23 off p2 = 1, the state after reset (issue 21) -----
+BOUNDS = {"f_max": 0.5, "k1_max": 20.0, "k2_max": 0.5, "z1_max": 1.5, "z2_max": 0.5}
+
+
+@pytest.mark.parametrize("inputs", [
+    (0.05, -0.5, 0.3, 0.4),   # r < 0, r·e < 0, r·ė > 0: f, k1, z1, z2 down, k2 up
+    (0.5, -0.1, -0.3, -0.4),  # r > 0, r·ė < 0: k2, z1, z2 down, f, k1 up
+    (-0.05, -0.02, 0.3, -0.4),  # r < 0, r·e > 0, r·ė > 0: f, z1 down, k1, k2, z2 up
+])
+def test_each_signal_is_held_at_either_bound_and_its_state_stops_there(inputs: tuple) -> None:
+    """Each signal stays within ±its bound and, where it reached one, its adapted part stays exactly there: no windup."""
+    e, ed, qd_r, qdd_r = (np.full(7, x) for x in inputs)
+    g = dataclasses.replace(TABLE2, f0=np.full(7, 0.1), k1_0=np.full(7, 5.0), z1_0=np.full(7, -0.2),
+                            delta=np.full(7, 0.5), **{k: np.full(7, v) for k, v in BOUNDS.items()})
+    c = DecentralizedAdaptiveController(g, torque_limits=np.full(7, 1e9))
+    for _ in range(400):
+        c.step(np.zeros(7), qd_r - ed, e, qd_r, qdd_r, 0.01)  # e = q_r − q, ė = q̇_r − q̇
+        for name, bound in BOUNDS.items():
+            assert np.all(np.abs(c.signals()[name[:-4]]) <= bound), name
+    sides = {n[:-4]: np.sign(c.signals()[n[:-4]]) * (np.abs(c.signals()[n[:-4]]) == b) for n, b in BOUNDS.items()}
+    assert sum(int(np.count_nonzero(v)) for k, v in sides.items() if k != "f") >= 14, sides
+    assert {-1.0, 1.0} <= set(np.concatenate(list(sides.values())).tolist()), sides  # both bounds were reached
+    c.step(np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7), 0.01)  # error gone: the adapted part
+    for name, bound in BOUNDS.items():
+        sig, side = name[:-4], sides[name[:-4]]
+        if sig != "f":  # f's adapted part is δ·∫r with δ = 0.5: far from its bound; its clamp is checked above
+            np.testing.assert_allclose(c.signals()[sig][side != 0], (side * bound)[side != 0], rtol=1e-12,
+                                       err_msg=sig)
+
+
+def test_an_initial_value_exactly_at_its_bound_is_accepted_and_beyond_refused_in_full() -> None:
+    """|k1_0| equal to k1_max is taken; 1 % beyond is refused naming the bound and the initial value."""
+    dataclasses.replace(TABLE2, k1_0=np.full(7, 20.0), k1_max=np.full(7, 20.0))
+    with pytest.raises(ConfigError) as err:
+        dataclasses.replace(TABLE2, k1_0=np.full(7, -20.2), k1_max=np.full(7, 20.0))
+    assert str(err.value) == f"k1_max: expected bounds >= |k1_0|, got {[20.0] * 7} for {[-20.2] * 7}"
+
+
+def test_eq23_with_p2_other_than_one() -> None:
+    """Eq. 23 off Table 2's p2 = 1: KP = δ·p3 + ρ·p2, KI = δ·p2, KD = ρ·p3 with p2 = 2, p3 = 0.5, δ = 3, ρ = 5."""
+    g = dataclasses.replace(TABLE2, p2=np.full(7, 2.0), p3=np.full(7, 0.5), delta=np.full(7, 3.0), rho=np.full(7, 5.0))
+    kp, ki, kd = g.equivalent_pid()
+    np.testing.assert_array_equal(kp, np.full(7, 11.5))
+    np.testing.assert_array_equal(ki, np.full(7, 6.0))
+    np.testing.assert_array_equal(kd, np.full(7, 2.5))
+
+
+def test_reset_restores_the_initial_signals_and_an_unsaturated_bool_mask_and_set_gains_checks_its_type() -> None:
+    """A reset restores f … z2, e, ė and a bool mask, and steps as a new controller; set_gains refuses a dict by type."""
+    g = dataclasses.replace(TABLE2, f0=np.full(7, 0.3), k2_0=np.full(7, 0.2))
+    c = DecentralizedAdaptiveController(g)
+    xs = [_rand_inputs() for _ in range(5)]
+    for x in xs:
+        c.step(*x, 0.01)
+    c.reset()
+    np.testing.assert_array_equal(c.f, 0.3)
+    np.testing.assert_array_equal(c.k2, 0.2)
+    np.testing.assert_array_equal(c.e, 0.0)
+    np.testing.assert_array_equal(c.ed, 0.0)
+    assert c.saturated.dtype == bool and not c.saturated.any()
+    fresh = DecentralizedAdaptiveController(g)
+    np.testing.assert_array_equal(c.step(*xs[0], 0.01), fresh.step(*xs[0], 0.01))
+    np.testing.assert_array_equal(c.step(*xs[1], 0.01), fresh.step(*xs[1], 0.01))
+    assert c.saturated.dtype == bool
+    with pytest.raises(ConfigError) as err:
+        c.set_gains({})
+    assert str(err.value) == "gains: expected DacGains, got dict"
