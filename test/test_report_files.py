@@ -262,3 +262,52 @@ def test_a_recording_made_before_control_step_reports_what_it_reported_then(tmp_
     shared = set(metrics["scenario"]) & set(then["scenario"])
     assert {k: metrics["scenario"][k] for k in shared} == {k: then["scenario"][k] for k in shared}
     assert topics.CONTROL_STEP not in topic_info(data / "legacy_layout_run.mcap")
+
+
+# ----- the run's duration, the skip count and the refusals in full (issue 21, mutation survivors) -----
+def test_the_run_duration_is_duration_s_or_else_the_trajectorys_end(tmp_path, capsys) -> None:  # noqa: ANN001
+    """No duration_s: the trajectory's last time (1 s); duration_s = 0.5 is used; 7200 s is refused with a warning."""
+    _, params = load_run(_synthetic_run(tmp_path / "plain.mcap"))
+    assert params["run.duration_s"] == 1.0
+    _, params = load_run(_synthetic_run(tmp_path / "half.mcap", rate="100.0\n    duration_s: 0.5"))
+    assert params["run.duration_s"] == 0.5
+    capsys.readouterr()
+    path = _synthetic_run(tmp_path / "long.mcap", rate="100.0\n    duration_s: 7200.0")
+    _, params = load_run(path)
+    assert params["run.duration_s"] == 1.0
+    assert capsys.readouterr().out.strip() == (f"WARNING: {path}: stored duration_s = 7200 s is beyond 3600 s; "
+                                               "using the data's end")
+
+
+def test_skipped_messages_are_counted_per_topic_in_one_line(tmp_path, capsys) -> None:  # noqa: ANN001
+    """Two malformed control steps and one malformed command: one warning with 3 and each topic's count."""
+    from baxter_core_msgs.msg import JointCommand
+
+    def edit(write, names):  # noqa: ANN001, ANN202
+        for t in (0.5, 0.6):
+            msg = _control_step(t, names, [0.0] * 7, [0.0] * 7, [0.0] * 7, 1.0)
+            msg.name = names[:6]
+            write(topics.CONTROL_STEP, msg)
+        write(topics.JOINT_COMMAND, JointCommand(mode=3, command=[float("nan")] * 7, names=names))
+
+    path = _synthetic_run(tmp_path / "skips.mcap", edit)
+    capsys.readouterr()
+    load_run(path)
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if "skipped" in ln]
+    assert lines == [f"WARNING: {path}: skipped 3 malformed messages ({topics.CONTROL_STEP}: 2, "
+                     f"{topics.JOINT_COMMAND}: 1)"], lines
+
+
+def test_a_foreign_sample_under_a_used_stamp_is_refused_with_the_count_per_topic(tmp_path) -> None:  # noqa: ANN001
+    """One foreign true state under an existing stamp: AmbiguousRecordingError saying 1 sample and its topic."""
+    from baxter_model.errors import BaxterDacError
+
+    def foreign(write, names):  # noqa: ANN001, ANN202
+        write(topics.TRUE_JOINT_STATES, _js(0.5, names, [1.0] * 7, [0.0] * 7, [0.0] * 7))
+
+    path = _synthetic_run(tmp_path / "dup.mcap", foreign)
+    with pytest.raises(BaxterDacError) as err:
+        load_run(path)
+    assert str(err.value) == (f"{path}: 1 samples with the stamp of another but different values "
+                              f"({topics.TRUE_JOINT_STATES}: 1): foreign messages make the result ambiguous; "
+                              "no result is given")
