@@ -2,7 +2,7 @@
 # Mutants of one module judged by its own fast tests: mutmut picks, per mutant, every fast test that reaches the
 # mutated function, and for the loop, the laws or the trajectory that is most of the suite (each episode test
 # reaches them), about 6 mutants a minute here. Narrowed to the module's own test file(s) with pytest's -k, the
-# loop's 1444 mutants take about 15 minutes. A mutant that only another module's test kills counts as survived
+# loop's 1513 mutants take about 16 minutes. A mutant that only another module's test kills counts as survived
 # here: the narrowing can only make the result worse.
 #
 #   scripts/mutate_module.sh 'baxter_dac.loop*' test_loop

@@ -537,6 +537,8 @@ def test_measurement_noise_has_its_std_from_the_seed_and_none_when_off() -> None
     dq = np.array([s[0] for s in samples]) - q_true
     dqd = np.array([s[1] for s in samples]) - qd_true
     assert abs(dq.std() / 0.01 - 1) < 0.1 and abs(dqd.std() / 0.05 - 1) < 0.1
+    assert abs(dq.mean()) < 0.001 and abs(dqd.mean()) < 0.005  # zero-mean
+    assert not np.array_equal(dq[:, 0], dq[:, 1]) and not np.array_equal(dqd[:, 0], dqd[:, 1])  # per joint
     sim.reset(Q0)
     again = sim.measure()
     sim.reset(Q0)
@@ -556,3 +558,27 @@ def test_a_scheduled_payload_change_happens_at_its_time() -> None:
         sim.physics_step()
     sim.physics_step()
     assert sim.backend.model is loaded
+    sim.advance(0.01)  # and the steps after it run on
+    assert sim.backend.model is loaded
+
+
+def test_friction_grows_with_friction_c2_as_tanh_of_c2_times_the_speed() -> None:
+    """At 0.5 rad/s, c2 = 4 s/rad gives tanh(2) = 0.96 of c1 and c2 = 1 gives tanh(0.5) = 0.46: the first slows more."""
+    speeds = {}
+    for c2 in (1.0, 4.0):
+        sim = _sim(friction_c1=np.full(7, 5.0), friction_c2=c2)
+        qd0 = np.zeros(7)
+        qd0[0] = 0.5
+        sim.reset(Q0, qd0)
+        sim.command_torque(np.zeros(7))
+        sim.advance(0.02)
+        speeds[c2] = sim.true_state()[1][0]
+    assert speeds[4.0] < speeds[1.0] - 0.01, speeds
+
+
+def test_direct_commands_of_the_wrong_length_name_their_argument() -> None:
+    """command_torque, command_velocity and command_position refuse 6 values naming tau, qd_des and q_des."""
+    sim = _sim()
+    assert _raises(ShapeError, sim.command_torque, [0.0] * 6).startswith("tau: ")
+    assert _raises(ShapeError, sim.command_velocity, [0.0] * 6).startswith("qd_des: ")
+    assert _raises(ShapeError, sim.command_position, [0.0] * 6).startswith("q_des: ")
