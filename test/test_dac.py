@@ -359,19 +359,20 @@ def test_dac_gains_missing_from_a_mapping_are_named() -> None:
 
 
 # ----- the bounds and anti-windup on both sides, eq. 23 off p2 = 1, the state after reset (issue 21) -----
-BOUNDS = {"f_max": 0.5, "k1_max": 20.0, "k2_max": 0.5, "z1_max": 1.5, "z2_max": 0.5}
+BOUNDS = {"f_max": 0.5, "k1_max": 20.0, "k2_max": 0.1, "z1_max": 1.5, "z2_max": 0.5}
 
 
-@pytest.mark.parametrize("inputs", [
-    (0.05, -0.5, 0.3, 0.4),   # r < 0, r·e < 0, r·ė > 0: f, k1, z1, z2 down, k2 up
-    (0.5, -0.1, -0.3, -0.4),  # r > 0, r·ė < 0: k2, z1, z2 down, f, k1 up
-    (-0.05, -0.02, 0.3, -0.4),  # r < 0, r·e > 0, r·ė > 0: f, z1 down, k1, k2, z2 up
+@pytest.mark.parametrize(("inputs", "back"), [
+    ((0.05, -0.5, 0.3, 0.4), (0.05, -0.01, 0.3, 0.4)),  # r < 0: k1, z1, z2 down, k2 up; then r > 0, same signs
+    ((0.5, -0.1, -0.3, -0.4), (0.01, -0.05, -0.3, -0.4)),  # r > 0: k2, z1, z2 down, k1 up; then r < 0
+    ((-0.05, -0.02, 0.3, -0.4), None),  # r < 0, r·e > 0, r·ė > 0: z1 down, k1, k2, z2 up
 ])
-def test_each_signal_is_held_at_either_bound_and_its_state_stops_there(inputs: tuple) -> None:
+def test_each_signal_is_held_at_either_bound_and_its_state_stops_there(inputs: tuple, back: tuple | None) -> None:
     """Each signal stays within ±its bound and, where it reached one, its adapted part stays exactly there: no windup."""
     e, ed, qd_r, qdd_r = (np.full(7, x) for x in inputs)
     g = dataclasses.replace(TABLE2, f0=np.full(7, 0.1), k1_0=np.full(7, 5.0), z1_0=np.full(7, -0.2),
-                            delta=np.full(7, 0.5), **{k: np.full(7, v) for k, v in BOUNDS.items()})
+                            delta=np.full(7, 0.5), alpha2=np.full(7, 0.9),
+                            **{k: np.full(7, v) for k, v in BOUNDS.items()})
     c = DecentralizedAdaptiveController(g, torque_limits=np.full(7, 1e9))
     for _ in range(400):
         c.step(np.zeros(7), qd_r - ed, e, qd_r, qdd_r, 0.01)  # e = q_r − q, ė = q̇_r − q̇
@@ -386,6 +387,14 @@ def test_each_signal_is_held_at_either_bound_and_its_state_stops_there(inputs: t
         if sig != "f":  # f's adapted part is δ·∫r with δ = 0.5: far from its bound; its clamp is checked above
             np.testing.assert_allclose(c.signals()[sig][side != 0], (side * bound)[side != 0], rtol=1e-12,
                                        err_msg=sig)
+    if back is None:
+        return
+    e, ed, qd_r, qdd_r = (np.full(7, x) for x in back)  # the same signs, r reversed: every integrand reverses
+    c.step(np.zeros(7), qd_r - ed, e, qd_r, qdd_r, 0.01)
+    for name, bound in BOUNDS.items():
+        sig, side = name[:-4], sides[name[:-4]]
+        if sig != "f":  # a state stopped at its bound leaves it at once; a wound-up one would stay there
+            assert np.all((side * c.signals()[sig])[side != 0] < bound), (sig, c.signals()[sig])
 
 
 def test_an_initial_value_exactly_at_its_bound_is_accepted_and_beyond_refused_in_full() -> None:
