@@ -46,7 +46,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from baxter_dac import params as P
-from baxter_dac.controllers.base import Controller
+from baxter_dac.controllers.base import Controller, saturate
 from baxter_dac.execution_monitor import Execution, ExecutionMonitor
 from baxter_dac.oscillation import OscillationMonitor
 from baxter_dac.trajectory import JointTrajectory, _quintic_coeffs
@@ -804,10 +804,8 @@ class TrackingLoop:
                 or not math.isfinite(float(np.add.reduce(tau, None)))):
             self._enter_hold(now, f"control law returned {_bad_output(tau)}", tracking=True, q=q)
             return self._hold_period(now, self._state, True)
-        lim = self.ctrl.torque_limits
-        if (np.abs(tau) > lim).any():  # a law that does not clamp its output: the loop does (built-in laws do)
-            over = np.abs(tau) > lim
-            tau = np.clip(tau, -lim, lim)
+        if (np.abs(tau) > self.ctrl.torque_limits).any():  # a law that does not clamp its output (built-in laws do)
+            tau, over = saturate(tau, self.ctrl.torque_limits)
             saturated = saturated | over
         if self.mode == Mode.RECOVERING:
             step = cfg.torque_rate_limit * dt
