@@ -163,3 +163,50 @@ def test_a_decoder_crash_is_an_invalid_result_with_the_crash_named() -> None:
     inbox.offer(_msg(1))
     res = _wait(inbox)
     assert res.outcome is Outcome.INVALID and res.msg == json.loads(_msg(1)) and res.error == "'missing'"
+
+
+# ----- the worker, its shutdown and the receipt of an oversized repeat (issue 21, mutation survivors) -----
+def test_an_oversized_message_sent_again_is_a_repeat_not_a_second_refusal() -> None:
+    """offer: the same too-long bytes twice: TOO_MANY_POINTS, then REPEAT (the refusal is logged once)."""
+    inbox = _inbox(limit=2)
+    assert inbox.offer(_msg(1, 2, 3)).receipt is Receipt.TOO_MANY_POINTS
+    assert inbox.offer(_msg(1, 2, 3)).receipt is Receipt.REPEAT
+    inbox.close()
+
+
+def test_validation_runs_on_one_named_worker_thread_in_the_order_of_submission() -> None:
+    """One worker named traj…: a trajectory offered while an action goal's job runs waits for it, off the caller's thread."""
+    seen, release, started = [], threading.Event(), threading.Event()
+
+    def convert(msg: dict) -> tuple:
+        seen.append(threading.current_thread().name)
+        started.set()
+        return tuple(msg["points"])
+
+    inbox = TrajectoryInbox(3, _count, json.loads, convert)
+    goal = inbox.submit(release.wait, 5.0)
+    assert inbox.offer(_msg(1)).receipt is Receipt.VALIDATING
+    assert not started.wait(0.1)  # a second worker, if there were one, would validate meanwhile
+    assert not inbox.ready and seen == []
+    release.set()
+    assert goal.result(5.0) is True
+    res = _wait(inbox)
+    assert res is not None and res.outcome is Outcome.VALID
+    assert len(seen) == 1 and seen[0].startswith("traj_") and seen[0] != threading.current_thread().name
+    inbox.close()
+
+
+def test_close_returns_while_a_validation_runs_and_cancels_the_jobs_not_started() -> None:
+    """close: returns with a validation still blocked (no wait) and cancels a queued job (cancel_futures)."""
+    release = threading.Event()
+    inbox = _inbox(limit=3, gate=release)
+    assert inbox.offer(_msg(1)).receipt is Receipt.VALIDATING
+    queued = inbox.submit(lambda: "ran")
+    closer = threading.Thread(target=inbox.close)
+    closer.start()
+    closer.join(5.0)
+    still_running = closer.is_alive()
+    release.set()
+    closer.join(5.0)
+    assert not still_running
+    assert queued.cancelled()
