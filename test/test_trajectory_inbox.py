@@ -193,13 +193,19 @@ def test_validation_runs_on_one_named_worker_thread_in_the_order_of_submission()
     res = _wait(inbox)
     assert res is not None and res.outcome is Outcome.VALID
     assert len(seen) == 1 and seen[0].startswith("traj_") and seen[0] != threading.current_thread().name
+    assert inbox.submit(pow, 2, 5).result(5.0) == 32  # the job's arguments reach it
     inbox.close()
 
 
 def test_close_returns_while_a_validation_runs_and_cancels_the_jobs_not_started() -> None:
     """close: returns with a validation still blocked (no wait) and cancels a queued job (cancel_futures)."""
     release = threading.Event()
-    inbox = _inbox(limit=3, gate=release)
+
+    def decode(data: bytes) -> dict:
+        release.wait(60.0)  # longer than the join below: a close that waited would still be waiting
+        return json.loads(data)
+
+    inbox = TrajectoryInbox(3, _count, decode, _convert)
     assert inbox.offer(_msg(1)).receipt is Receipt.VALIDATING
     queued = inbox.submit(lambda: "ran")
     closer = threading.Thread(target=inbox.close)
