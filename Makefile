@@ -22,15 +22,16 @@ test: setup
 test-fast: setup
 	$(BIN)/python -m pytest -m "not process"
 
-# Mutation testing of the safety core (setup.cfg [mutmut]; not in CI: see docs/mutation.md for how long it takes).
-# MUTANTS narrows the run to mutant name patterns, e.g. MUTANTS='baxter_dac.gain_policy*'.
-MUTANTS ?=
+# Mutation testing of the safety core (setup.cfg [mutmut]; not in CI: docs/mutation.md says how long it takes).
+# Every module in turn, judged by its own tests (scripts/mutation_all.py), then docs/mutation.md's table.
+# MODULES narrows it to module names, e.g. MODULES='baxter_dac.gain_policy' or MODULES='baxter_sim.*'.
+MODULES ?= *
 mutation: setup
-	@start=$$(date +%s); $(BIN)/mutmut run --max-children 2 $(MUTANTS) && \
-	$(BIN)/python scripts/mutation_summary.py docs/mutation.md --seconds $$(( $$(date +%s) - start ))
+	$(BIN)/python scripts/mutation_all.py --only '$(MODULES)'
 
-# One module's mutants judged by its own tests (much faster for the loop, the laws and the trajectory); its counts:
-# `mutmut results --all true` (docs/mutation.md's table is kept by hand from such runs: see there why).
+MUTANTS ?=
+# One module's mutants judged by the tests you name (what `make mutation` does per module, without the table);
+# its counts: `mutmut results --all true`.
 #   make mutation-module MUTANTS='baxter_dac.loop*' TESTS=test_loop
 TESTS ?=
 mutation-module: setup

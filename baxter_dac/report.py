@@ -45,7 +45,10 @@ class AmbiguousRecordingError(RecordingError):
 
 
 class Malformed(Exception):  # noqa: N818 - a refusal of one message, not an error of the program
-    """One message is malformed or foreign: skipped and counted under its topic (not raised out of load_run)."""
+    """One message is malformed or foreign: skipped and counted under its topic (not raised out of load_run).
+
+    It carries no text: the count per topic is all the warning says.
+    """
 
 
 def _floats(values: object) -> np.ndarray:
@@ -96,7 +99,7 @@ def _trajectory_start(frame_id: str) -> float | None:
     try:
         return float(frame_id.split("=", 1)[1])
     except ValueError as err:
-        raise Malformed(f"frame id {frame_id!r}") from err
+        raise Malformed from err
 
 
 def take(msg: object, topic: str, c: Collected, duplicates: dict[str, int], want_trajectory: bool) -> object:
@@ -113,7 +116,7 @@ def take(msg: object, topic: str, c: Collected, duplicates: dict[str, int], want
     if topic in (topics.REFERENCE, topics.TRACKING_ERROR, topics.TRUE_JOINT_STATES, topics.JOINT_STATES):
         arm = _arm(msg, need_effort=topic in (topics.REFERENCE, topics.TRACKING_ERROR))
         if arm is None:
-            raise Malformed(topic)
+            raise Malformed
         if topic == topics.REFERENCE:
             _put(c.reference, _stamp(msg), arm, topic, duplicates)
             return _trajectory_start(msg.header.frame_id)
@@ -127,18 +130,18 @@ def take(msg: object, topic: str, c: Collected, duplicates: dict[str, int], want
         return _take_step(msg, c, duplicates)
     elif topic == topics.ADAPTIVE_SIGNALS:
         if len(msg.data) != len(SIGNAL_FIELDS) * N_JOINTS:
-            raise Malformed(topic)
+            raise Malformed
         c.signals.append(_floats(msg.data).reshape(len(SIGNAL_FIELDS), N_JOINTS))
     elif topic == topics.STEP_TIME:
         c.step_us.append(float(msg.data))
     elif topic == topics.JOINT_COMMAND:
         command = _floats(msg.command)
         if command.shape != (N_JOINTS,) or not np.isfinite(command).all():
-            raise Malformed(topic)
+            raise Malformed
         c.commands.append(command)
     elif topic == topics.TRAJECTORY and want_trajectory:
         if len(msg.points) == 0:
-            raise Malformed(topic)
+            raise Malformed
         return msg
     return None
 
@@ -168,7 +171,7 @@ def _take_step(msg: object, c: Collected, duplicates: dict[str, int]) -> float:
     arrays = _step_arrays(msg)
     start = float(msg.trajectory_start)
     if arrays is None or not math.isfinite(start) or not math.isfinite(msg.step_time_us):
-        raise Malformed(topics.CONTROL_STEP)
+        raise Malformed
     stamp = _stamp(msg)
     ref = (arrays["position_ref"], arrays["velocity_ref"], arrays["acceleration_ref"])
     _put(c.reference, stamp, ref, topics.CONTROL_STEP, duplicates)
@@ -212,10 +215,10 @@ def stored_torque_limits(params: dict, path: str | Path) -> np.ndarray:
         return np.array(DEFAULT_TORQUE_LIMITS)
     try:
         limits = _floats(raw)
+        if limits.shape == (N_JOINTS,) and np.isfinite(limits).all() and (limits > 0).all():
+            return limits
     except (TypeError, ValueError):
-        limits = np.array([])
-    if limits.shape == (N_JOINTS,) and np.isfinite(limits).all() and (limits > 0).all():
-        return limits
+        pass  # not numbers: warned below
     print(f"WARNING: {path}: stored controller.torque_limits = {raw!r} is not 7 finite numbers > 0; "
           f"using {list(DEFAULT_TORQUE_LIMITS)}")
     return np.array(DEFAULT_TORQUE_LIMITS)
@@ -324,8 +327,13 @@ def load_run(path: str | Path) -> tuple[RunLog, dict[str, object]]:
 
 
 def _label(path: str | Path, params: dict) -> str:
-    """A run's name in tables and figures: its folder and its controller."""
+    """A run's name in the figures: its folder and its controller."""
     return f"{Path(path).parent.name}/{params.get('controller.type', '?')}"
+
+
+def _title(path: str | Path, params: dict) -> str:
+    """A run's claims table's title: the file, its scenario and its controller."""
+    return f"{path}: scenario {params.get('scenario.name', '?')} ({params.get('controller.type', '?')}) — report"
 
 
 def report(paths: list[str | Path], out: str | Path, figures: bool = True) -> list[dict]:
@@ -346,8 +354,7 @@ def report(paths: list[str | Path], out: str | Path, figures: bool = True) -> li
         results.append(m)
         name = "metrics.json" if len(paths) == 1 else f"metrics_{len(results)}.json"
         (out / name).write_text(json.dumps(m, indent=2))
-        print(claims_table(m, f"{p}: scenario {params.get('scenario.name', '?')} "
-                              f"({params.get('controller.type', '?')}) — report"))
+        print(claims_table(m, _title(p, params)))
     if figures:
         write_figures(logs, out)
     return results

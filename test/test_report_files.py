@@ -50,11 +50,12 @@ def _control_step(t, names, q_r, e, tau, k, frame_start=0.0):  # noqa: ANN001, A
 
 def _synthetic_run(path, edit=None, rate: str = "100.0", reference_type: str = "sensor_msgs/msg/JointState",  # noqa: ANN001, ANN201
                    layout: str = "control_step", before=None, shared: tuple[str, ...] = (),  # noqa: ANN001
-                   start_frame: str = "trajectory_start=0.0"):
+                   start_frame: str = "trajectory_start=0.0", trajectory: bool = True):
     """A 1 s recorded run in the layout of the demo; ``edit(write)`` adds foreign messages at the end.
 
     ``before(write, names)`` writes messages before the run's own (``write`` takes a message or raw bytes);
-    ``shared``: topics offered by two publishers; ``start_frame``: the legacy references' frame id.
+    ``shared``: topics offered by two publishers; ``start_frame``: the legacy references' frame id;
+    ``trajectory``: False records no trajectory message.
 
     ``rate``: the stored control_rate_hz (as YAML text); ``reference_type``: another type makes every reference
     a ``std_msgs/String`` (a foreign file under our topic names; legacy layout only); ``layout``:
@@ -99,7 +100,8 @@ def _synthetic_run(path, edit=None, rate: str = "100.0", reference_type: str = "
         traj = JointTrajectory(joint_names=names, points=[
             JointTrajectoryPoint(positions=[0.0] * 7, time_from_start=Duration(sec=0)),
             JointTrajectoryPoint(positions=[0.1] * 7, time_from_start=Duration(sec=1))])
-        write(topics.TRAJECTORY, traj)
+        if trajectory:
+            write(topics.TRAJECTORY, traj)
         for k in range(N_SAMPLES):
             t = 0.01 * k
             q_r = [0.1 * t] * 7
@@ -399,16 +401,16 @@ def test_take_files_each_joint_state_topic_in_its_store_and_counts_duplicates_un
     c, dup = Collected(), {}
     store_of = {topics.REFERENCE: "reference", topics.TRACKING_ERROR: "error", topics.TRUE_JOINT_STATES: "truth",
                 topics.JOINT_STATES: "state"}
-    for topic in store_of:
-        msg = _ns_js(names, [1.0] * 7, [2.0] * 7, [3.0] * 7)
+    for k, topic in enumerate(store_of):  # each topic its own values: q = k, q̇ = 10 + k, τ = 20 + k
+        msg = _ns_js(names, [k] * 7, [10 + k] * 7, [20 + k] * 7)
         assert take(msg, topic, c, dup, want_trajectory=True) is None
         assert take(_ns_js(names, [9.0] * 7, [2.0] * 7, [3.0] * 7), topic, c, dup, want_trajectory=True) is None
     assert dup == dict.fromkeys(store_of, 1)
-    for key in ("reference", "error"):
-        np.testing.assert_array_equal(np.asarray(getattr(c, key)[0.5]), [[1.0] * 7, [2.0] * 7, [3.0] * 7])
-    np.testing.assert_array_equal(c.truth[0.5], [1.0] * 7)
+    for k, key in enumerate(("reference", "error")):
+        np.testing.assert_array_equal(np.asarray(getattr(c, key)[0.5]), [[k] * 7, [10 + k] * 7, [20 + k] * 7])
+    np.testing.assert_array_equal(c.truth[0.5], [2.0] * 7)
     assert len(c.state[0.5]) == 2
-    np.testing.assert_array_equal(np.asarray(c.state[0.5]), [[1.0] * 7, [2.0] * 7])
+    np.testing.assert_array_equal(np.asarray(c.state[0.5]), [[3.0] * 7, [13.0] * 7])
 
 
 def test_take_reads_the_trajectory_start_from_a_legacy_reference_frame() -> None:
@@ -583,7 +585,7 @@ def test_the_duration_is_the_stored_one_else_the_last_points_time(capsys) -> Non
     assert run_duration({"duration_s": 0}, traj, {}, 0.0, "r.mcap") == 2.5
     assert capsys.readouterr().out == ""
     assert run_duration({"duration_s": "x"}, traj, {}, 0.0, "r.mcap") == 2.5
-    assert "stored duration_s = 'x'" in capsys.readouterr().out
+    assert capsys.readouterr().out == "WARNING: r.mcap: stored duration_s = 'x' is not a finite number > 0; using 0\n"
 
 
 def test_the_duration_limit_holds_on_both_sides(capsys) -> None:  # noqa: ANN001
@@ -618,8 +620,11 @@ def test_without_a_trajectory_the_duration_is_when_the_reference_rests_at_its_en
     rows = [(0.0, 1.0, 0.0, 0.0), (0.25, 1.0, 0.0, 0.0),  # before the start: at the final position, at rest
             (0.5, 0.0, 0.0, 0.0),  # the start: at rest, elsewhere
             (0.75, 0.25, 0.5, 0.0), (1.0, 0.5, 0.0, 0.0),  # a pause halfway
-            (1.25, 0.9, 0.5, 0.0), (1.5, 1.0, 0.0, -0.5), (1.75, 1.0, 0.0, 0.0), (2.0, 1.0, 0.0, 0.0)]
+            (1.25, 0.9, 0.5, 0.0), (1.375, 1.0, 0.25, 0.0),  # through the final position, still moving
+            (1.5, 1.0, 0.0, -0.5), (1.75, 1.0, 0.0, 0.0), (2.0, 1.0, 0.0, 0.0)]
     assert run_duration({}, None, _ref(rows), 0.5, "r.mcap") == 1.0
+    to_zero = [(0.0, 1.0, 0.0, 0.0), (0.5, 5e-9, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)]  # "at rest at 0" is exactly 0
+    assert run_duration({}, None, _ref(to_zero), 0.0, "r.mcap") == 1.0
     still_moving = [(0.5, 0.0, 0.0, 0.0), (1.0, 0.5, 0.5, 0.0), (1.5, 1.0, 0.5, 0.0)]
     assert run_duration({}, None, _ref(still_moving), 0.5, "r.mcap") == 1.0
 
@@ -742,3 +747,48 @@ def test_report_writes_each_runs_metrics_the_figures_and_hands_them_each_run_by_
     assert list(logs) == ["a/dac", "b/dac"] and where == out
     assert all(len(log.t) == N_SAMPLES for log in logs.values())
     assert any(out.glob("*.png"))
+
+
+def test_without_a_trajectory_message_load_run_takes_the_duration_from_the_reference(tmp_path) -> None:  # noqa: ANN001
+    """load_run: no trajectory and no duration_s: the reference (still moving at its last stamp, 0.99 s) sets it."""
+    _, params = load_run(_synthetic_run(tmp_path / "notraj.mcap", trajectory=False))
+    assert params["run.duration_s"] == pytest.approx(0.99, abs=1e-9)
+
+
+def test_unusable_stored_parameters_and_torque_limits_are_warned_with_the_files_name(tmp_path, capsys) -> None:  # noqa: ANN001
+    """load_run: unreadable stored YAML, then 2 stored torque limits: each warned once, naming the file."""
+    path = _synthetic_run(tmp_path / "yaml.mcap", rate="[")
+    capsys.readouterr()
+    load_run(path)
+    out = capsys.readouterr().out
+    assert out.startswith(f"WARNING: {path}: the stored parameters are unreadable ("), out
+    path = _synthetic_run(tmp_path / "limits.mcap", rate="100.0\n    controller.torque_limits: [1.0, 2.0]")
+    capsys.readouterr()
+    _, params = load_run(path)
+    assert capsys.readouterr().out.startswith(f"WARNING: {path}: stored controller.torque_limits = [1.0, 2.0] is")
+    assert params["controller.torque_limits"] == [50.0] * 4 + [15.0] * 3
+
+
+def test_a_runs_label_and_title_name_its_folder_scenario_and_controller_or_a_question_mark() -> None:
+    """_label and _title: the stored scenario and controller names, "?" for each that is missing."""
+    from baxter_dac.report import _label, _title
+
+    full = {"scenario.name": "wide", "controller.type": "pid"}
+    assert _label("runs/a/run.mcap", full) == "a/pid" and _label("runs/a/run.mcap", {}) == "a/?"
+    assert _title("runs/a/run.mcap", full) == "runs/a/run.mcap: scenario wide (pid) — report"
+    assert _title("runs/a/run.mcap", {}) == "runs/a/run.mcap: scenario ? (?) — report"
+
+
+def test_report_on_a_truncated_recording_says_so_and_marks_its_metrics(tmp_path, capsys) -> None:  # noqa: ANN001
+    """report: a recording cut before its summary: metrics with recording_complete False and one warning naming it."""
+    from baxter_dac.report import report
+
+    whole = _synthetic_run(tmp_path / "whole.mcap")
+    data = whole.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) * 3 // 4])
+    capsys.readouterr()
+    (m,) = report([cut], tmp_path / "out", figures=False)
+    assert m["recording_complete"] is False and m["samples"] > 0
+    assert (f"WARNING: {cut} is truncated (the recorder did not close it); the metrics cover only what it holds"
+            in capsys.readouterr().out.splitlines())
