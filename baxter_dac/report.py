@@ -204,15 +204,19 @@ def stored_parameters(meta: dict[str, str] | None, path: str | Path) -> dict[str
         tree = yaml.safe_load(meta["parameters_yaml"])
         return P.flatten(tree.get("/**", {}).get("ros__parameters", {}))
     except (yaml.YAMLError, AttributeError, TypeError, ValueError) as err:
-        print(f"WARNING: {path}: the stored parameters are unreadable ({err}); using defaults")
+        reason = " ".join(str(err).split())  # one line: a YAML error's text spans several
+        print(f"WARNING: {path}: the stored parameters are unreadable ({reason}); using defaults")
         return {}
 
 
 def stored_torque_limits(params: dict, path: str | Path) -> np.ndarray:
-    """[N·m] (7,) the stored ``controller.torque_limits`` if 7 finite numbers > 0, else the default (warned)."""
-    raw = params.get("controller.torque_limits")
-    if raw is None:
+    """[N·m] (7,) the stored ``controller.torque_limits`` if 7 finite numbers > 0; none stored: the default.
+
+    Anything else stored (null, 6 numbers, NaN, 0) gives the default with a warning.
+    """
+    if "controller.torque_limits" not in params:
         return np.array(DEFAULT_TORQUE_LIMITS)
+    raw = params["controller.torque_limits"]
     try:
         limits = _floats(raw)
         if limits.shape == (N_JOINTS,) and np.isfinite(limits).all() and (limits > 0).all():

@@ -351,13 +351,16 @@ def test_arm_needs_one_finite_position_and_velocity_per_name() -> None:
     from baxter_dac.report import _arm
 
     names = list(JOINT_NAMES)
-    bad = [_ns_js(names, [0.0] * 7, [0.0] * 6), _ns_js(names, [0.0] * 6, [0.0] * 7),
-           _ns_js(names, [0.0] * 6 + [float("nan")]), _ns_js(names, [0.0] * 7, [float("inf")] + [0.0] * 6),
-           _ns_js(names[:6] + [names[0]], [0.0] * 7)]
+    effort = [0.0] * 7  # complete: only the position or velocity is wrong
+    bad = [_ns_js(names, [0.0] * 7, [0.0] * 6, effort), _ns_js(names, [0.0] * 6, [0.0] * 7, effort),
+           _ns_js(names, [0.0] * 6 + [float("nan")], None, effort),
+           _ns_js(names, [0.0] * 7, [float("inf")] + [0.0] * 6, effort),
+           _ns_js(names[:6] + [names[0]], [0.0] * 7, None, effort)]
     for need in (False, True):
         for msg in bad:
             assert _arm(msg, need_effort=need) is None
     assert _arm(_ns_js(names, [0.0] * 7), need_effort=False) is not None
+    assert _arm(_ns_js(names, [0.0] * 7, None, effort), need_effort=True) is not None
 
 
 def test_arm_effort_is_needed_only_where_asked_and_else_reads_nan() -> None:
@@ -551,7 +554,7 @@ def test_stored_parameters_are_flattened_and_unreadable_ones_are_warned(capsys) 
 
 
 def test_stored_torque_limits_are_seven_finite_numbers_above_zero_else_the_declared_default(capsys) -> None:  # noqa: ANN001
-    """stored_torque_limits: none stored: the declaration's default; 6, 8, NaN, 0, −1, "x": default and a warning."""
+    """stored_torque_limits: none stored: the declaration's default; null, 6, 8, NaN, 0, −1, "x": default, warned."""
     from baxter_dac import params as P
     from baxter_dac.report import stored_torque_limits
 
@@ -563,7 +566,8 @@ def test_stored_torque_limits_are_seven_finite_numbers_above_zero_else_the_decla
     assert stored_torque_limits({"controller.torque_limits": [str(x) for x in range(1, 8)]}, "r.mcap").tolist() == [
         float(x) for x in range(1, 8)]
     assert capsys.readouterr().out == ""
-    for bad in ([1.0] * 6, [1.0] * 8, [1.0] * 6 + [float("nan")], [1.0] * 6 + [0.0], [-1.0] * 7, ["x"] * 7, 5.0):
+    for bad in (None, [1.0] * 6, [1.0] * 8, [1.0] * 6 + [float("nan")], [1.0] * 6 + [0.0], [-1.0] * 7, ["x"] * 7,
+                5.0):
         assert stored_torque_limits({"controller.torque_limits": bad}, "r.mcap").tolist() == default
         assert capsys.readouterr().out == (f"WARNING: r.mcap: stored controller.torque_limits = {bad!r} is not 7 "
                                            f"finite numbers > 0; using {default}\n")
@@ -702,7 +706,7 @@ def test_a_legacy_reference_without_its_start_is_refused_naming_the_reference_to
 
 
 def test_load_run_uses_the_trajectory_end_and_warns_an_unusable_rate_with_the_files_name(tmp_path, capsys) -> None:  # noqa: ANN001
-    """load_run: a 2.5 s last point sets the duration (the reference moves to 0.99 s); rate "-5": 100 Hz, warned once."""
+    """load_run: the first trajectory's end (1 s, not a later one's 9 s) is the duration; rate "-5": 100 Hz, warned once."""
     from builtin_interfaces.msg import Duration
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -760,13 +764,17 @@ def test_unusable_stored_parameters_and_torque_limits_are_warned_with_the_files_
     path = _synthetic_run(tmp_path / "yaml.mcap", rate="[")
     capsys.readouterr()
     load_run(path)
-    out = capsys.readouterr().out
-    assert out.startswith(f"WARNING: {path}: the stored parameters are unreadable ("), out
-    path = _synthetic_run(tmp_path / "limits.mcap", rate="100.0\n    controller.torque_limits: [1.0, 2.0]")
-    capsys.readouterr()
-    _, params = load_run(path)
-    assert capsys.readouterr().out.startswith(f"WARNING: {path}: stored controller.torque_limits = [1.0, 2.0] is")
-    assert params["controller.torque_limits"] == [50.0] * 4 + [15.0] * 3
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"WARNING: {path}: the stored parameters are unreadable ("), lines
+    for stored in ("[1.0, 2.0]", "null"):
+        path = _synthetic_run(tmp_path / f"limits_{stored[0]}.mcap", rate=f"100.0\n    controller.torque_limits: {stored}")
+        capsys.readouterr()
+        _, params = load_run(path)
+        lines = capsys.readouterr().out.splitlines()
+        shown = "None" if stored == "null" else stored
+        assert len(lines) == 1 and lines[0].startswith(
+            f"WARNING: {path}: stored controller.torque_limits = {shown} is"), lines
+        assert params["controller.torque_limits"] == [50.0] * 4 + [15.0] * 3
 
 
 def test_a_runs_label_and_title_name_its_folder_scenario_and_controller_or_a_question_mark() -> None:

@@ -167,7 +167,7 @@ def test_a_decoder_crash_is_an_invalid_result_with_the_crash_named() -> None:
 
 # ----- the worker, its shutdown and the receipt of an oversized repeat (issue 21, mutation survivors) -----
 def test_an_oversized_message_sent_again_is_a_repeat_not_a_second_refusal() -> None:
-    """offer: the same too-long bytes twice: TOO_MANY_POINTS, then REPEAT (the refusal is logged once)."""
+    """offer: the same too-long bytes twice: TOO_MANY_POINTS, then REPEAT (so the shell logs the refusal once)."""
     inbox = _inbox(limit=2)
     assert inbox.offer(_msg(1, 2, 3)).receipt is Receipt.TOO_MANY_POINTS
     assert inbox.offer(_msg(1, 2, 3)).receipt is Receipt.REPEAT
@@ -199,14 +199,16 @@ def test_validation_runs_on_one_named_worker_thread_in_the_order_of_submission()
 
 def test_close_returns_while_a_validation_runs_and_cancels_the_jobs_not_started() -> None:
     """close: returns with a validation still blocked (no wait) and cancels a queued job (cancel_futures)."""
-    release = threading.Event()
+    release, running = threading.Event(), threading.Event()
 
     def decode(data: bytes) -> dict:
+        running.set()
         release.wait(60.0)  # longer than the join below: a close that waited would still be waiting
         return json.loads(data)
 
     inbox = TrajectoryInbox(3, _count, decode, _convert)
     assert inbox.offer(_msg(1)).receipt is Receipt.VALIDATING
+    assert running.wait(5.0)  # the validation has started: close cannot cancel it, only wait for it or not
     queued = inbox.submit(lambda: "ran")
     closer = threading.Thread(target=inbox.close)
     closer.start()
