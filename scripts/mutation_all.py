@@ -40,7 +40,7 @@ MODULES = (
     ("baxter_dac.trajectory", "test_trajectory or test_goal_check"),
     ("baxter_dac.loop", "test_loop"),
     ("baxter_dac.oscillation", "test_oscillation"),
-    ("baxter_dac.controllers.base", "test_controller_base"),
+    ("baxter_dac.controllers.base", "test_controller_base or test_pid or test_dac"),  # through the laws on it
     ("baxter_dac.controllers.dac", "test_dac"),
     ("baxter_dac.controllers.pid", "test_pid"),
     ("baxter_sim.command", "test_command"),

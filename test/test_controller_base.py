@@ -139,3 +139,15 @@ def test_the_constructor_checks_its_torque_limits_as_set_torque_limits_does() ->
         PidController(g, torque_limits=[1.0, 2.0, 3.0])
     c = PidController(g, torque_limits=np.full(7, 1e-12))
     assert c.saturated.dtype == bool and c.saturated.shape == (7,) and not c.saturated.any()
+
+
+def test_saturate_clamps_each_joint_to_its_own_limit_and_marks_only_those_clamped() -> None:
+    """saturate: beyond ±limit → ±limit and marked; exactly at ±limit or inside: unchanged and not marked."""
+    from baxter_dac.controllers.base import saturate
+
+    limits = np.array([50.0, 50.0, 50.0, 50.0, 15.0, 15.0, 15.0])
+    tau = np.array([50.0, -50.0, 50.5, -60.0, 14.0, 15.0, -15.25])
+    out, mask = saturate(tau, limits)
+    np.testing.assert_array_equal(out, [50.0, -50.0, 50.0, -50.0, 14.0, 15.0, -15.0])
+    assert mask.dtype == bool and mask.tolist() == [False, False, True, True, False, False, True]
+    assert tau.tolist() == [50.0, -50.0, 50.5, -60.0, 14.0, 15.0, -15.25]  # the input is not changed

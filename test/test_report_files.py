@@ -766,6 +766,7 @@ def test_unusable_stored_parameters_and_torque_limits_are_warned_with_the_files_
     load_run(path)
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"WARNING: {path}: the stored parameters are unreadable ("), lines
+    assert "expected ',' or ']', but got ':'" in lines[0] and lines[0].endswith("); using defaults"), lines
     for stored in ("[1.0, 2.0]", "null"):
         path = _synthetic_run(tmp_path / f"limits_{stored[0]}.mcap", rate=f"100.0\n    controller.torque_limits: {stored}")
         capsys.readouterr()
