@@ -151,3 +151,19 @@ def test_saturate_clamps_each_joint_to_its_own_limit_and_marks_only_those_clampe
     np.testing.assert_array_equal(out, [50.0, -50.0, 50.0, -50.0, 14.0, 15.0, -15.0])
     assert mask.dtype == bool and mask.tolist() == [False, False, True, True, False, False, True]
     assert tau.tolist() == [50.0, -50.0, 50.5, -60.0, 14.0, 15.0, -15.25]  # the input is not changed
+
+
+def test_a_law_that_keeps_no_saturation_of_its_own_starts_with_none_marked() -> None:
+    """Controller.__init__: a user's law that never sets ``saturated`` reads 7 bool False flags, not floats or None."""
+    from baxter_dac.controllers.base import Controller
+
+    class Zero(Controller):
+        def reset(self) -> None:
+            """Nothing to reset."""
+
+        def law(self, q, qd, q_r, qd_r, qdd_r, dt):  # noqa: ANN001, ANN202
+            return np.zeros(7)
+
+    ctrl = Zero()
+    ctrl.step(*_args(), 0.01)
+    assert ctrl.saturated.dtype == bool and ctrl.saturated.shape == (7,) and not ctrl.saturated.any()
