@@ -271,3 +271,17 @@ def test_a_step_refusal_names_the_bound_in_its_direction() -> None:
     down = _judge({"g": [1.0]}, {"g": [0.6]}, factor=1.5)
     assert (up.rule, up.limit) == (GainRule.STEP, 1.5)
     assert down.rule is GainRule.STEP and down.limit == pytest.approx(1 / 1.5)
+
+
+def test_a_policy_of_a_laws_gains_has_each_gain_as_its_reference_and_refuses_by_it() -> None:
+    """GainPolicy.of(a gains dataclass): every field is a float reference; ×2.5 on one joint of one is refused."""
+    pol = GainPolicy.of(TABLE2, 2.0, 1.0)
+    assert set(pol.reference) == {f.name for f in dataclasses.fields(TABLE2)}
+    for name, ref in pol.reference.items():
+        assert ref.dtype == np.float64
+        np.testing.assert_array_equal(ref, np.asarray(getattr(TABLE2, name), dtype=float).ravel())
+    cur = {k: v.copy() for k, v in pol.reference.items()}
+    new = cur["delta"].copy()
+    new[3] *= 2.5
+    verdict = pol.judge(cur, {"delta": new}, 5.0)
+    assert not verdict.ok and verdict.name == "delta" and verdict.joint == 3

@@ -213,3 +213,13 @@ def test_at_the_limit_exactly_the_integral_advances_and_after_freezing_the_flag_
     tau = d.step(*args)  # 2.0 + ki·∫e > 2: the integral is frozen, and u is back at 2.0, which is not beyond it
     np.testing.assert_array_equal(tau, lim)
     assert not d.saturated.any()
+
+
+def test_the_error_is_reference_minus_measurement_away_from_zero() -> None:
+    """PID (kp only): q = 0.2, q_r = 0.3 gives kp·(+0.1), q = 0.3, q_r = 0.2 gives kp·(−0.1) on every joint."""
+    kp = np.arange(1.0, 8.0)
+    ctrl = PidController(PidGains(kp=kp, ki=np.zeros(7), kd=np.zeros(7)))
+    z = np.zeros(7)
+    np.testing.assert_allclose(ctrl.step(np.full(7, 0.2), z, np.full(7, 0.3), z, z, 0.01), kp * 0.1, rtol=1e-12)
+    ctrl.reset()
+    np.testing.assert_allclose(ctrl.step(np.full(7, 0.3), z, np.full(7, 0.2), z, z, 0.01), -kp * 0.1, rtol=1e-12)
