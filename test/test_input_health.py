@@ -118,6 +118,8 @@ def test_each_clock_judgement_carries_its_verdict_time_and_text() -> None:
     assert back.text == "/clock jumped back by 1.000 s (from 12.000 s to 11.000 s)"
     same = m.judge(11, 0)
     assert (same.verdict, same.t_s) == (ClockVerdict.OK, 11.0)
+    step = m.judge(11, 10_000_000)
+    assert (step.verdict, step.t_s, step.text) == (ClockVerdict.OK, 11.01, "")
 
 
 def test_a_forward_step_of_exactly_the_report_threshold_is_not_a_jump() -> None:
@@ -131,7 +133,7 @@ def test_the_resolution_window_keeps_only_the_last_steps() -> None:
     """After coarse steps, RESOLUTION_WINDOW fine ones make the clock fine again (old steps forgotten)."""
     m = ClockMonitor(0.01, 0.02)
     t = 0
-    for _ in range(RESOLUTION_WINDOW):
+    for _ in range(RESOLUTION_WINDOW + 1):  # the first sample makes no step: RESOLUTION_WINDOW coarse steps
         t += 100_000_000  # 0.1 s steps: coarse
         m.judge(*divmod(t, NSEC_PER_S))
     assert m.coarse() is not None
@@ -151,3 +153,19 @@ def test_a_clock_exactly_as_coarse_as_allowed_is_fine() -> None:
     for k in range(RESOLUTION_WINDOW + 1):
         m2.judge(k, 0)
     assert m2.coarse().endswith("publish /clock at the control rate, or run without use_sim_time")
+
+
+def test_starvation_counts_its_window_from_the_first_rejection_and_restarts_at_zero() -> None:
+    """StarvationMonitor: rejections from t = 100 s: no cause at 100.5 s, a cause at 101 s naming 1 s; accepted: count from 0."""
+    s = StarvationMonitor(window_s=1.0, min_rejected=5)
+    for i in range(5):
+        s.rejected("stamp: older than the last", 100.0 + 0.1 * i)
+    assert s.cause(100.5) is None
+    assert s.cause(101.0) == ("every joint state rejected: stamp: older than the last (5 states in 1 s, "
+                              "none accepted)")
+    s.accepted()
+    for i in range(4):  # one fewer than min_rejected after the accepted state
+        s.rejected("x", 200.0 + 0.1 * i)
+    assert s.cause(300.0) is None
+    s.rejected("x", 200.5)
+    assert s.cause(300.0) == "every joint state rejected: x (5 states in 100 s, none accepted)"
