@@ -2043,3 +2043,42 @@ def test_a_joint_running_away_in_the_direction_of_its_command_is_a_velocity_mode
             break
     assert "execution" in rig.loop.inhibited, rig.loop.reason
     assert "joint 1 runs at 1.30 rad/s in the direction of its 10.00 N·m command" in rig.loop.reason
+
+
+def test_a_conversion_to_velocity_that_begins_after_the_first_window_is_named_at_the_tracking_fault() -> None:
+    """Commands read as velocities from 0.5 s on: the path fault's HOLD names SAFE_CMD, sets the inhibit, no re-entry."""
+    def out(k: int) -> np.ndarray:
+        tau = np.full(7, 1e-4)  # too small to judge (MIN_VELOCITY_RMS) during the first 0.4 s
+        if k > 64:  # 0.5 s at 128 Hz: the bridge's conversion begins
+            tau[:2] = 0.5
+        return tau
+
+    rig = _zero_rig(_Scripted(out), **{"supervisor.check_torque_execution": True,
+                                       "supervisor.path_tolerance": [0.05] * 7})
+    q, qd, lines = np.zeros(7), np.zeros(7), []
+    for _ in range(128 * 2):
+        o = rig.period(q=q.copy(), qd=qd.copy())
+        lines += rig.loop.pop_events()
+        if rig.loop.mode == Mode.HOLD:
+            break
+        qd = o.command.copy() if o.mode == "torque" else np.zeros(7)  # the robot makes q̇ = u [rad/s]
+        q = q + qd * DT128
+    assert rig.loop.mode == Mode.HOLD and rig.t > 0.5, (rig.t, rig.loop.reason)
+    assert "execution" in rig.loop.inhibited, rig.loop.reason
+    assert rig.loop.reason.startswith("commands are not executed as torques: is baxter_bridge built with SAFE_CMD?")
+    assert rig.loop.reason.endswith("]") and "path" in rig.loop.reason.rsplit("[", 1)[1], rig.loop.reason
+    assert any(t.endswith("no re-entry until a new trajectory") for _lvl, t in lines), lines
+
+
+@pytest.mark.parametrize(("extra", "reanchored"), [(0.0, False), (DT128, True)])
+def test_a_forward_step_of_exactly_gap_s_during_a_clock_hold_is_the_clock_running(extra: float,
+                                                                                  reanchored: bool) -> None:
+    """In a clock-jump HOLD, a step of exactly gap_s keeps the trajectory's start; one period more re-anchors it."""
+    gap = 0.0625  # 8 periods at 128 Hz: binary-exact
+    rig = _zero_rig(**{"supervisor.gap_s": gap}).active(30)
+    back = rig.t - 1.0
+    rig.loop.update(back)
+    assert rig.loop.mode == Mode.HOLD and rig.loop.reason.startswith("the clock jumped back"), rig.loop.reason
+    start = rig.loop.traj_start
+    rig.loop.update(back + gap + extra)
+    assert rig.loop.traj_start == (start + gap + extra if reanchored else start)
