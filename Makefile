@@ -19,8 +19,11 @@ test: setup
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
 
+# The tests that need no DDS and no subprocess, spread over every core by pytest-xdist
+# (FAST_JOBS=0: in one process; FAST_JOBS=N: N workers).
+FAST_JOBS ?= auto
 test-fast: setup
-	$(BIN)/python -m pytest -m "not process"
+	$(BIN)/python -m pytest -m "not process" -n $(FAST_JOBS)
 
 # Mutation testing of the safety core (setup.cfg [mutmut]; not in CI: docs/mutation.md says how long it takes).
 # Every module in turn, judged by its own tests (scripts/mutation_all.py), then docs/mutation.md's table.
