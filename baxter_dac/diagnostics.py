@@ -121,11 +121,19 @@ def headroom(peak_tau: np.ndarray, limits: np.ndarray, steps: int) -> float:
 
 
 class CommanderWatch:
-    """A line to log when the number of publishers on the command topic changes (not every second)."""
+    """The number of publishers on the command topic: a line to log when it changes, and the cause to hold.
 
-    def __init__(self, topic: str) -> None:
+    Another publisher of JointCommand on this arm's topic is another commander (a second controller, a
+    replay of a recording with its commands): the robot executes whichever message came last, so a torque
+    law tracking against it winds up against commands it does not see (a foreign +20 N·m on S1 had the DAC
+    answer −40 N·m). With ``hold`` the controller holds the measured position in POSITION_MODE, the robot's
+    own servo, while the count is above 1.
+    """
+
+    def __init__(self, topic: str, hold: bool = True) -> None:
         """Start with this node's own publisher only."""
         self.topic = topic
+        self.hold = bool(hold)
         self.count = 1
 
     def update(self, commanders: int) -> tuple[str, str] | None:
@@ -134,10 +142,18 @@ class CommanderWatch:
         if commanders == old:
             return None
         if commanders > 1:
+            then = ("holding the measured position in POSITION_MODE until it is gone" if self.hold
+                    else "the robot takes whichever command came last")
             return ("warning", f"{commanders} publishers on {self.topic}: another node commands this arm too (a "
-                               "second controller?); the robot takes whichever command came last")
+                               f"second controller?); {then}")
         if old > 1:
             return ("info", f"this controller is again the only publisher on {self.topic}")
+        return None
+
+    def hold_cause(self) -> str | None:
+        """The supervisor's reason to hold while another node commands the arm (None: no other, or no hold)."""
+        if self.hold and self.count > 1:
+            return f"another node publishes on {self.topic} ({self.count} publishers)"
         return None
 
 

@@ -200,7 +200,8 @@ CONTROLLER_NODE_PARAMS = [
     ParamSpec("state_timeout_s", "float", 0.05, "s",
               "no new valid joint state for this long: HOLD (position hold of the measured position)", 1e-4, 10.0),
     ParamSpec("suppress_gravity_compensation", "bool", False, "",
-              "publish std_msgs/Empty on the suppress topic each period (robot adds no g(q))"),
+              "publish std_msgs/Empty on the suppress topic each period (robot adds no g(q)); at run time "
+              "changed only while no torque is commanded (IDLE, HOLD)"),
     ParamSpec("reset_on_new_trajectory", "bool", False, "", "reset adaptive states when a new trajectory starts"),
     ParamSpec("diagnostics.decimation", "int", 1, "",
               "publish /baxter_dac/control_step (baxter_dac_msgs/ControlStep) every N-th stepped period", 1, 100000,
@@ -220,6 +221,10 @@ CONTROLLER_ROS_PARAMS = [
               read_only=True),
     ParamSpec("robot.hold_on_exit", "bool", True, "",
               "on stop, leave torque mode with a POSITION_MODE hold of the measured position"),
+    ParamSpec("robot.hold_on_other_commander", "bool", True, "",
+              "while another node publishes on the command topic, HOLD (POSITION_MODE at the measured position) "
+              "instead of tracking against its commands; tracking resumes (rate-limited re-entry) when this "
+              "controller is the only publisher again; false: a warning only", read_only=True),
     ParamSpec("robot.suppress_cuff_interaction", "bool", True, "",
               "publish suppress_cuff_interaction with every torque command (a hand on the cuff would switch the "
               "arm to zero-g; baxter_examples joint_torque_springs.py)", read_only=True),

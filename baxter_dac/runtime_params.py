@@ -2,7 +2,10 @@
 
 Gains (``dac.*`` / ``pid.*``) of the running law only, each judged by the one gain-change rule
 (:class:`baxter_dac.gain_policy.GainPolicy`); ``controller.torque_limits`` may be lowered, never raised
-above its start value; a few loop settings (``LIVE``) take effect at once. The ROS shell refuses a set
+above its start value; a few loop settings (``LIVE``) take effect at once, but
+``suppress_gravity_compensation`` only while no torque is commanded (IDLE, HOLD: switching the robot's
+gravity compensation under a torque law changes each joint's torque by g(q) at once, about 40 N·m on S1,
+and drops or lifts the arm until the law catches it). The ROS shell refuses a set
 with the verdict's text (it goes back to ``ros2 param set``) and applies an accepted plan.
 """
 
@@ -28,6 +31,7 @@ class Change(enum.Enum):
     ACCEPTED = "accepted"
     OTHER_CONTROLLER = "gain of another controller"
     LIMIT_RAISED = "torque limit raised"
+    WHILE_TORQUE = "changed while torque is commanded"
     GAIN_REFUSED = "gain change refused"
 
 
@@ -49,7 +53,8 @@ class ChangePlan:
 
 
 def plan_changes(changes: Mapping[str, object], kind: str, scenario: Scenario, current_gains: object,
-                 max_limits: np.ndarray, policy: GainPolicy, now: float) -> ChangePlan:
+                 max_limits: np.ndarray, policy: GainPolicy, now: float, *, torque_mode: bool = False,
+                 suppress_gravity: bool = False) -> ChangePlan:
     """Judge one parameter set (values already checked against their declarations).
 
     Args:
@@ -60,9 +65,17 @@ def plan_changes(changes: Mapping[str, object], kind: str, scenario: Scenario, c
         max_limits: [N·m] (7,) the torque limits at start (the ceiling).
         policy: the gain-change rule.
         now: [s] steady time (the rule's interval).
+        torque_mode: the loop commands torque now (ACTIVE or RECOVERING).
+        suppress_gravity: ``suppress_gravity_compensation`` in force.
 
     """
     live = {k: v for k, v in changes.items() if k in LIVE}
+    key = "suppress_gravity_compensation"
+    if torque_mode and key in live and bool(live[key]) != bool(suppress_gravity):
+        return ChangePlan(Change.WHILE_TORQUE,
+                          f"{key}: not changed while the arm is under torque control (the robot's gravity "
+                          "compensation would change each joint's torque by g(q) at once); change it while no "
+                          "trajectory runs (IDLE) or in HOLD")
     gains = {k: v for k, v in changes.items() if k not in LIVE}
     for name in gains:
         if name.split(".", 1)[0] != kind:

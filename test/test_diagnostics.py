@@ -93,6 +93,20 @@ def test_the_commander_count_is_logged_at_its_changes_only() -> None:
     assert w.update(1)[0] == "info"
 
 
+def test_another_commander_is_a_cause_to_hold_unless_the_hold_is_off() -> None:
+    """hold_cause: None with one publisher; the topic and count with two or more; never with hold=False."""
+    w = CommanderWatch("/c")
+    assert w.hold_cause() is None
+    assert "holding the measured position in POSITION_MODE" in w.update(2)[1]
+    assert w.hold_cause() == "another node publishes on /c (2 publishers)"
+    w.update(3)
+    assert w.hold_cause() == "another node publishes on /c (3 publishers)"
+    w.update(1)
+    assert w.hold_cause() is None
+    off = CommanderWatch("/c", hold=False)
+    assert "whichever command came last" in off.update(2)[1] and off.hold_cause() is None
+
+
 @pytest.mark.parametrize(("rate", "control", "every"), [(0.0, 100.0, 0), (-1.0, 100.0, 0), (50.0, 100.0, 2),
                                                          (100.0, 100.0, 1), (150.0, 100.0, 1), (50.0, 1000.0, 20),
                                                          (30.0, 100.0, 3), (100.0, 1000.0, 10)])

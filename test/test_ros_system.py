@@ -330,16 +330,19 @@ def test_enable_requests_start_when_a_late_robot_listens(tmp_path, ros) -> None:
 
 
 def test_a_second_commander_of_the_arm_is_reported(tmp_path, ros) -> None:  # noqa: ANN001
-    """Another publisher on the command topic: one warning naming the count; one line when it is gone again."""
+    """Another publisher on the command topic: one warning and an inhibit naming it; both end when it is gone."""
     node, ex = ros
     ctrl = _controller(tmp_path)
     try:
         assert spin_until(ex, lambda: "dac controller at" in ctrl.log(), 30), ctrl.log()
         other = node.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.STREAM_QOS)
         assert spin_until(ex, lambda: f"2 publishers on {topics.JOINT_COMMAND}" in ctrl.log(), 10), ctrl.log()
+        cause = f"another node publishes on {topics.JOINT_COMMAND} (2 publishers)"
+        assert spin_until(ex, lambda: f"inhibited: {cause}" in ctrl.log(), 5), ctrl.log()
         node.destroy_publisher(other)
         assert spin_until(ex, lambda: "again the only publisher" in ctrl.log(), 10), ctrl.log()
-        assert ctrl.log().count("publishers on") == 1
+        assert spin_until(ex, lambda: f"inhibit lifted ({cause} no longer holds)" in ctrl.log(), 5), ctrl.log()
+        assert ctrl.log().count("publishers on") == 1 and ctrl.log().count(f"inhibited: {cause}") == 1
     finally:
         ctrl.stop()
 

@@ -84,3 +84,25 @@ def test_a_pid_gain_change_is_judged_on_the_pid_gains() -> None:
     kp = np.asarray(ctrl.gains.kp)
     plan = plan_changes({"pid.kp": list(kp * 1.5)}, "pid", scen, ctrl.gains, LIMITS, policy, 0.0)
     assert plan.accepted and np.allclose(plan.new_gains.kp, kp * 1.5)
+
+
+def test_gravity_compensation_changes_only_while_no_torque_is_commanded() -> None:
+    """suppress_gravity_compensation: refused in torque mode when it changes; same value or IDLE/HOLD accepted."""
+    scen, ctrl, policy = _setup()
+
+    def plan(value: bool, torque_mode: bool, now_value: bool) -> object:
+        return plan_changes({"suppress_gravity_compensation": value}, "dac", scen, ctrl.gains, LIMITS, policy,
+                            0.0, torque_mode=torque_mode, suppress_gravity=now_value)
+
+    for value in (True, False):
+        refused = plan(value, True, not value)
+        assert refused.verdict is Change.WHILE_TORQUE and not refused.accepted
+        assert refused.text == (
+            "suppress_gravity_compensation: not changed while the arm is under torque control (the robot's "
+            "gravity compensation would change each joint's torque by g(q) at once); change it while no "
+            "trajectory runs (IDLE) or in HOLD")
+        assert plan(value, True, value).accepted  # the value in force, set again
+        ok = plan(value, False, not value)
+        assert ok.accepted and ok.live == {"suppress_gravity_compensation": value}
+    other = plan_changes({"state_timeout_s": 0.1}, "dac", scen, ctrl.gains, LIMITS, policy, 0.0, torque_mode=True)
+    assert other.accepted  # the rule is this parameter's only

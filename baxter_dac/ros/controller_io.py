@@ -221,6 +221,9 @@ def publish_diagnostics(node: Node) -> None:
     change = node.commanders.update(commanders)
     if change is not None:
         log_events(node.get_logger(), [change])
+    node.loop.set_inhibit(node.commanders.hold_cause(), node._now(), "commander")
+    node._drain_events()
+    log_events(node.get_logger(), node.lines.flush(now))
     ex = node.loop.execution
     status = loop_status(Snapshot(
         node.loop.mode, node.loop.reason, rate, 1 / node.dt, node.loop.counts["missed"], node.loop.counts["holds"],

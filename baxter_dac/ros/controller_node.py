@@ -28,7 +28,7 @@ from baxter_dac.diagnostics import CommanderWatch, PeriodStats, RateGate, period
 from baxter_dac.gain_policy import GainPolicy
 from baxter_dac.goal import Tolerances
 from baxter_dac.input_health import ClockMonitor, SimClock, StarvationMonitor
-from baxter_dac.loop import TORQUE, LoopConfig, Output, TrackingLoop
+from baxter_dac.loop import TORQUE, LoopConfig, Mode, Output, TrackingLoop
 from baxter_dac.pacing import StatePacer, on_state_time
 from baxter_dac.robot_policy import RobotPolicy, RobotState, default_state_rate, hold_cause
 from baxter_dac.ros import controller_io as io
@@ -37,7 +37,7 @@ from baxter_dac.ros.convert import arm_state, trajectory_from_msg, trajectory_po
 from baxter_dac.scenario import Scenario
 from baxter_dac.trajectory_inbox import Outcome, TrajectoryInbox
 from baxter_model.errors import BaxterDacError, ConfigError
-from baxter_model.ratelog import RejectLog
+from baxter_model.ratelog import LineThrottle, RejectLog
 from baxter_model.ros import topics
 from baxter_model.ros.main import run_node
 from baxter_model.ros.params import declare, layer_gains_file, on_set
@@ -67,6 +67,7 @@ class ControllerNode(Node):
         self.dt = self.loop.cfg.dt  # [s] nominal control period
         self.max_limits = np.asarray(v["controller.torque_limits"], dtype=float)  # [N·m] (7,) the ceiling
         self.rejects = RejectLog(1.0)
+        self.lines = LineThrottle(1.0, 3)  # the loop's events and the action's lines: 3 of a kind per second
         self.gain_policy = GainPolicy.of(getattr(self.ctrl, "gains", None), float(v["supervisor.max_gain_change"]),
                                          float(v["supervisor.gain_change_interval_s"]))
         self.clock = SimClock(ClockMonitor(self.dt, self.loop.cfg.future_tolerance_s))
@@ -80,7 +81,7 @@ class ControllerNode(Node):
                                   bool(v["robot.suppress_cuff_interaction"]), int(v["diagnostics.decimation"]),
                                   periods_per_sample(float(v["diagnostics.reference_rate_hz"]), 1.0 / self.dt),
                                   periods_per_sample(io.SUPPRESS_RATE_HZ, 1.0 / self.dt))
-        self.commanders = CommanderWatch(topics.JOINT_COMMAND)
+        self.commanders = CommanderWatch(topics.JOINT_COMMAND, bool(v["robot.hold_on_other_commander"]))
         self.on_state_mode = v["trigger"] == "on_state"
         # Timer mode: each wake drains the queue (depth 100), the newest valid state wins. On-state (lockstep,
         # replay): every state is a period to answer (depth 2).
@@ -124,7 +125,9 @@ class ControllerNode(Node):
     def _apply_changes(self, changes: dict[str, object]) -> None:
         plan = runtime_params.plan_changes(changes, str(self.values["controller.type"]), self.scenario,
                                            getattr(self.ctrl, "gains", None), self.max_limits, self.gain_policy,
-                                           time.monotonic())
+                                           time.monotonic(),
+                                           torque_mode=self.loop.mode in (Mode.ACTIVE, Mode.RECOVERING),
+                                           suppress_gravity=self.out.suppress_gravity)
         if not plan.accepted:
             raise ConfigError(plan.text)
         runtime_params.apply_plan(plan, self.ctrl, self.loop, self.gain_policy, time.monotonic())
@@ -142,8 +145,14 @@ class ControllerNode(Node):
         if line is not None:
             self.get_logger().warning(line)
 
+    def log_line(self, level: str, text: str) -> None:
+        """Log one line of the loop or the action server, at most 3 of a kind per second (LineThrottle)."""
+        io.log_events(self.get_logger(), self.lines.admit(level, text, time.monotonic()))
+
     def _drain_events(self) -> None:
-        io.log_events(self.get_logger(), self.loop.pop_events())
+        events = self.loop.pop_events()
+        if events:
+            io.log_events(self.get_logger(), self.lines.admit_all(events, time.monotonic()))
         self.out.supervisor(f"{self.loop.mode.value}: {self.loop.reason}")
 
     # ----- inputs -----

@@ -157,7 +157,7 @@ class FollowJointTrajectoryServer:
         reason = goal_refusal(goal, int(self.node.values["supervisor.max_trajectory_points"]), self.defaults,
                               self.node._now(), self.partial)
         if reason is not None:
-            self.node.get_logger().error(f"follow_joint_trajectory: goal rejected: {reason}")
+            self.node.log_line("error", f"follow_joint_trajectory: goal rejected: {reason}")
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -186,7 +186,7 @@ class FollowJointTrajectoryServer:
         else:
             text = ""  # already ended: not reported twice
         if text:
-            self.node.get_logger().warning(f"follow_joint_trajectory: {status}: {text}")
+            self.node.log_line("warning", f"follow_joint_trajectory: {status}: {text}")
         if self.active is job:
             self.active = None
 
@@ -206,7 +206,7 @@ class FollowJointTrajectoryServer:
             try:
                 goal, job.tolerances, fallback, traj = job.conversion.result()
                 if fallback:  # as joint_trajectory_controller: invalid goal tolerances, the defaults instead
-                    self.node.get_logger().error(f"follow_joint_trajectory: {fallback}")
+                    self.node.log_line("error", f"follow_joint_trajectory: {fallback}")
                 job.handle.request = goal
                 stamp = stamp_to_s(goal.trajectory.header.stamp)
                 line = loop.set_trajectory(traj, stamp, now)
@@ -222,7 +222,7 @@ class FollowJointTrajectoryServer:
             start = now if stamp <= 0.0 else stamp
             job.monitor = GoalMonitor(job.tolerances, start + traj.end_time)
             self.active = job
-            self.node.get_logger().info(f"follow_joint_trajectory: {line}")
+            self.node.log_line("info", f"follow_joint_trajectory: {line}")
         job = self.active
         if job is None:
             return
