@@ -14,6 +14,7 @@ from baxter_dac.bench import add_subparser
 from baxter_dac.metrics import claims_table, compute_metrics, expected_samples
 from baxter_dac.params import CONTROLLER_TYPES
 from baxter_dac.plots import write_figures
+from baxter_dac.preflight import listen_seconds
 from baxter_dac.recording.mcap_io import recover
 from baxter_dac.replay import replay
 from baxter_dac.report import report
@@ -109,13 +110,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_check_robot(args: argparse.Namespace) -> int:
     """Print the robot's preflight checklist; 0 when every row passed, 1 otherwise."""
+    listen_seconds(float(args.listen))  # refused before any ROS is started
     # Localhost discovery unless the user chose otherwise (the bridge runs on this PC: docs/real_robot.md); the
     # domain stays the user's (the robot's bridge is on it), so it is not made private as the demo's is.
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
     print(f"check-robot: ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0 (unset)')}, discovery "
           f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}", flush=True)
-    code, lines = check_robot(probe=args.probe, listen_s=float(args.listen))
+    code, lines = check_robot(probe=args.probe, listen_s=listen_seconds(float(args.listen)))
     print("\n".join(lines), flush=True)
     return code
 
@@ -201,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--probe", action="store_true",
                    help="also send a bounded torque on S0 (2 N·m, ≤ 0.25 s, gravity compensation on, then a "
                         "position hold) to tell torque execution from the bridge's velocity conversion")
-    p.add_argument("--listen", type=float, default=3.0, help="seconds the interface is watched (default 3)")
+    p.add_argument("--listen", type=float, default=3.0, help="seconds the interface is watched, 0.5 to 600 (default 3)")
     p.set_defaults(func=cmd_check_robot)
     p = sub.add_parser("recover", help="rewrite a crashed (truncated) recording into a complete .mcap")
     p.add_argument("src", help="the damaged recording")

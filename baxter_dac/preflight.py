@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 
+from baxter_model.errors import ConfigError
 from baxter_model.joints import JOINT_NAMES
 
 PROBE_TORQUE_NM = 2.0  # [N·m] on S0 (S0 rotates the arm about the vertical: no gravity load)
@@ -23,6 +25,7 @@ PROBE_SPEED_SHARE = 0.4  # of the command's number in rad/s (clipped to S0's lim
 #: 60 ms time constant is at 0.83 rad/s there)
 PROBE_MIN_MOTION_RAD = 2e-4  # [rad] less than this: the arm did not respond at all
 MIN_STATE_RATE_HZ = 50.0  # [Hz] joint states slower than this cannot carry the control loop
+LISTEN_RANGE_S = (0.5, 600.0)  # [s] the watch: shorter cannot tell 40 Hz from 50 Hz; longer is a mistake
 ESTOP_PRESSED = 1
 
 
@@ -33,6 +36,7 @@ class Observed:
     robot_state: dict | None = None  # AssemblyState fields (enabled, stopped, error, estop_button, estop_source)
     states: int = 0  # /robot/joint_states messages
     state_span_s: float = 0.0  # [s] between the first and the last
+    state_rate_hz: float | None = None  # [Hz] from the stamps of the states of the watch (None: states / span)
     missing_joints: list[str] = dataclasses.field(default_factory=list)
     velocities: bool = True  # every state had a velocity per name
     positions: bool = True
@@ -88,6 +92,31 @@ def classify_probe(peak_speed: float, moved: float, command: float, speed_limit:
     return Probe.TORQUE
 
 
+def listen_seconds(value: float) -> float:
+    """``--listen`` checked: finite seconds within :data:`LISTEN_RANGE_S` (raises ConfigError)."""
+    lo, hi = LISTEN_RANGE_S
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ConfigError(f"--listen: expected seconds in [{lo:g}, {hi:g}], got {value:g}")
+    return float(value)
+
+
+def stamp_rate(stamps: list[float]) -> float | None:
+    """[Hz] the rate of a stream from its stamps [s] in arrival order (None: fewer than 2 distinct stamps).
+
+    The states' own stamps, not their arrival: the states queued while the subscription was being matched
+    arrive in a burst, and counting arrivals over a short watch had taken a 40 Hz stream for 51–70 Hz.
+    A stamp that is not newer than the newest so far (a repeat, a second publisher) is not counted.
+    """
+    newest, first, n = -math.inf, None, 0
+    for t in stamps:
+        if t > newest:
+            newest, n = t, n + 1
+            first = t if first is None else first
+    if n < 2:
+        return None
+    return (n - 1) / (newest - first)
+
+
 def checklist(obs: Observed, topics: dict[str, str], probe_asked: bool) -> list[Check]:
     """The rows for ``obs``; ``topics`` names the robot's topics (state, joint_states, command, clock)."""
     rows: list[Check] = []
@@ -113,7 +142,10 @@ def checklist(obs: Observed, topics: dict[str, str], probe_asked: bool) -> list[
         rows.append(Check(False, f"joint states ({topics['joint_states']})", "none received",
                           "the robot or the bridge does not publish them here (is the bridge running?)"))
     else:
-        rate = (obs.states - 1) / obs.state_span_s if obs.state_span_s > 0 else 0.0
+        if obs.state_rate_hz is not None:
+            rate = obs.state_rate_hz
+        else:
+            rate = (obs.states - 1) / obs.state_span_s if obs.state_span_s > 0 else 0.0
         bad = []
         if obs.missing_joints:
             bad.append(f"missing {obs.missing_joints}")

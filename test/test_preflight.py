@@ -63,6 +63,46 @@ def test_the_state_rate_threshold_on_both_sides() -> None:
     assert not all(r.ok for r in checklist(obs, TOPICS, False))
 
 
+def test_the_stamp_rate_decides_over_the_arrival_count_on_both_sides() -> None:
+    """state_rate_hz set: 50 Hz passes and 49.9 Hz fails whatever states/span say; 0 Hz (no stamps) fails."""
+    obs = _good()
+    obs.states, obs.state_span_s = 200, 1.0  # a burst on arrival: 199 Hz counted
+    obs.state_rate_hz = 50.0
+    assert all(r.ok for r in checklist(obs, TOPICS, False))
+    obs.state_rate_hz = 49.9
+    bad = [r for r in checklist(obs, TOPICS, False) if not r.ok]
+    assert len(bad) == 1 and bad[0].seen == "50 Hz" and "at least 50 Hz" in bad[0].fix
+    obs.state_rate_hz = 0.0
+    assert [r.seen for r in checklist(obs, TOPICS, False) if not r.ok] == ["0 Hz"]
+
+
+def test_stamp_rate_counts_newer_stamps_only() -> None:
+    """40 Hz stamps give 40 Hz however they arrive; repeats and older stamps are not counted; < 2 stamps: None."""
+    from baxter_dac.preflight import stamp_rate
+
+    ts = [10.0 + k / 40 for k in range(41)]
+    assert stamp_rate(ts) == pytest.approx(40.0)
+    assert stamp_rate([ts[0], ts[0], 9.0, *ts[1:], ts[5]]) == pytest.approx(40.0)
+    assert stamp_rate([]) is None and stamp_rate([3.0]) is None and stamp_rate([3.0, 3.0, 2.0]) is None
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf"), 0.49, 600.01, 1e9])
+def test_a_listen_time_outside_its_range_is_refused(value: float) -> None:
+    """--listen: 0, negative, NaN, ∞, just below 0.5 s and just above 600 s are refused with the range."""
+    from baxter_dac.preflight import listen_seconds
+    from baxter_model.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"--listen: expected seconds in \[0.5, 600\], got "):
+        listen_seconds(value)
+
+
+def test_a_listen_time_at_either_end_of_its_range_is_taken() -> None:
+    """0.5 s and 600 s are accepted as they are."""
+    from baxter_dac.preflight import listen_seconds
+
+    assert listen_seconds(0.5) == 0.5 and listen_seconds(600.0) == 600.0
+
+
 def test_probe_classification() -> None:
     """Just above / below PROBE_SPEED_SHARE of the clipped command is VELOCITY / TORQUE; nothing is NONE."""
     from baxter_dac.preflight import PROBE_SPEED_SHARE

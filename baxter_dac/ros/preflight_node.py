@@ -24,6 +24,7 @@ from baxter_dac.preflight import (
     ProbeResult,
     checklist,
     classify_probe,
+    stamp_rate,
 )
 from baxter_model.joints import JOINT_NAMES, QD_LIMITS
 from baxter_model.ros import topics
@@ -54,9 +55,14 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
         obs.robot_state = {"enabled": bool(msg.enabled), "stopped": bool(msg.stopped), "error": bool(msg.error),
                            "estop_button": int(msg.estop_button), "estop_source": int(msg.estop_source)}
 
+    stamps: list[float] = []  # [s] of the states received during the watch (after discovery)
+    watching = [False]
+
     def on_joints(msg: JointState) -> None:
         names = list(msg.name)
         t = time.monotonic()
+        if watching[0]:
+            stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
         if not first_t:
             first_t.append(t)
         obs.states += 1
@@ -80,8 +86,14 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
             ex.spin_once(timeout_sec=0.05)
         t1 = time.monotonic()
         heard = obs.robot_state is not None or obs.states > 0  # nothing at all: no rate to measure, report now
+        while heard and time.monotonic() - t1 < min(0.2, listen_s):  # the backlog of the matching
+            ex.spin_once(timeout_sec=0.05)
+        watching[0] = True
         while heard and time.monotonic() - t1 < listen_s:
             ex.spin_once(timeout_sec=0.05)
+        if obs.states:  # no two newer stamps in the watch (states stopped, or unstamped): 0 Hz
+            rate = stamp_rate(stamps)
+            obs.state_rate_hz = 0.0 if rate is None else rate
         obs.command_subscribers = node.count_subscribers(topics.JOINT_COMMAND)
         obs.command_publishers = node.count_publishers(topics.JOINT_COMMAND)
         obs.clock_publishers = node.count_publishers(topics.CLOCK)
