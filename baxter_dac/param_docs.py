@@ -55,7 +55,8 @@ def markdown() -> str:
     """The whole page."""
     parts = [INTRO, table("Controller: the law, its gains and the supervisor", P.CONTROLLER_PARAMS),
              table("Controller node", P.CONTROLLER_NODE_PARAMS + P.CONTROLLER_ROS_PARAMS),
-             table("Simulated robot (scenario and sim node)", P.SIM_PARAMS + P.SIM_NODE_PARAMS),
+             table("Simulated robot (scenario files and the sim node)", P.SIM_PARAMS),
+             table("Sim node only (its `--ros-args`; not a scenario key)", P.SIM_NODE_PARAMS),
              table("Scenario", P.SCENARIO_PARAMS)]
     return "\n\n".join(parts) + "\n"
 

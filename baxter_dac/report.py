@@ -23,7 +23,7 @@ from baxter_dac.recording.mcap_io import (
     SCENARIO_METADATA_NAME,
     read_messages_decoded,
     read_metadata,
-    run_is_complete,
+    run_damage,
     topic_info,
 )
 from baxter_dac.runlog import SIGNAL_FIELDS, STEP_FIELDS, Collected, log_from_collected
@@ -346,12 +346,22 @@ def report(paths: list[str | Path], out: str | Path, figures: bool = True) -> li
     out.mkdir(parents=True, exist_ok=True)
     logs, results = {}, []
     for p in paths:
-        log, params = load_run(p)  # params holds the checked rate, duration and torque limits
+        try:
+            log, params = load_run(p)  # params holds the checked rate, duration and torque limits
+        except RecordingError as exc:  # too little left to report on: say why, when the file is damaged
+            try:
+                damage = run_damage(p)
+            except RecordingError:  # not MCAP at all: the first error says it
+                damage = ""
+            if damage:
+                raise RecordingError(f"{exc}; the file is {damage}") from None
+            raise
         expected = expected_samples(params["run.duration_s"], params["control_rate_hz"])
         m = compute_metrics(log, np.asarray(params["controller.torque_limits"]), expected)
-        m["recording_complete"] = bool(run_is_complete(p))
-        if not m["recording_complete"]:
-            print(f"WARNING: {p} is truncated (the recorder did not close it); the metrics cover only what it holds")
+        damage = run_damage(p)
+        m["recording_complete"] = not damage
+        if damage:
+            print(f"WARNING: {p} is {damage}; the metrics cover only what it holds")
         m["scenario"] = params
         m["source"] = f"report {p}"
         logs[_label(p, params)] = log

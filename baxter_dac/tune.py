@@ -42,6 +42,7 @@ every PID that eq. 23 can express, and its adaptation rates reach down to ~0. Se
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import math
@@ -701,7 +702,23 @@ def storage_for(spec: str):  # noqa: ANN201 - optuna storage
 
     path = Path(spec).expanduser().resolve()
     path.parent.mkdir(parents=True, exist_ok=True)
-    return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+    with _journal_read(spec):
+        return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+
+
+@contextlib.contextmanager
+def _journal_read(spec: str):  # noqa: ANN202
+    """Turn a journal file's decoding error into a ConfigError naming it (an RDB URL's errors pass)."""
+    try:
+        yield
+    except ConfigError:
+        raise
+    except (UnicodeDecodeError, ValueError, AssertionError) as exc:  # JSONDecodeError is a ValueError; optuna
+        # asserts on a journal whose last line was cut (it waits for the rest of that write)
+        if "://" in spec:
+            raise
+        raise ConfigError(f"--storage: {spec}: not an Optuna journal file, or a damaged one ({type(exc).__name__}: "
+                          f"{exc}); name a new file, or another --out") from None
 
 
 def start_point(cfg: TuneConfig, space: SearchSpace) -> dict[str, float]:
@@ -765,9 +782,10 @@ def open_study(storage: str, name: str, seed: int, space: SearchSpace,  # noqa: 
 
     cfg = cfg or TuneConfig(space.controller, [], {}, seed)
     x0 = start_point(cfg, space)
-    study = optuna.create_study(storage=storage_for(storage), study_name=name, direction="minimize",
-                                sampler=make_sampler(cfg, seed, x0), pruner=optuna.pruners.NopPruner(),
-                                load_if_exists=True)
+    with _journal_read(storage):
+        study = optuna.create_study(storage=storage_for(storage), study_name=name, direction="minimize",
+                                    sampler=make_sampler(cfg, seed, x0), pruner=optuna.pruners.NopPruner(),
+                                    load_if_exists=True)
     key = {"controller": space.controller, "space": space.name, "dims": [d.name for d in space.dims]}
     have = study.user_attrs.get("search_space")
     if have is None:
@@ -1146,6 +1164,13 @@ def cmd_tune(args: argparse.Namespace) -> int:
     if not 0 <= args.seed < 2**32 - 1000:  # worker k seeds with seed + k
         raise ConfigError(f"--seed: expected 0 <= seed < 2**32 - 1000, got {args.seed}")
     files, overrides = _training_set(args)
+    for f in files:  # each training scenario as the trials will build it, refused before the study starts
+        scen = Scenario.load(f, overrides)
+        scen.substeps  # noqa: B018 - raises ConfigError for a rate that is not a whole number of physics steps
+        length = scen.duration(scen.trajectory())  # [s] duration_s, or (0) the trajectory's end
+        if not length > 1.5:
+            raise ConfigError(f"{f}: an episode of {length:g} s (duration_s, or the trajectory's end): expected more "
+                              "than 1.5 s (the metric starts at 1.5 s); give a longer one or --duration")
     rate = float(overrides.get("control_rate_hz", Scenario.load(files[0])["control_rate_hz"]))
     tag = f"{args.controller}-{rate:g}hz"
     out = Path(args.out) if args.out else Path("runs") / f"tune-{tag}"

@@ -37,6 +37,8 @@ def edges(path: Path, at_s: float | None) -> dict[str, tuple[str, np.ndarray]]:
     out: dict[str, tuple[str, np.ndarray]] = {}
     with AnyReader([path]) as reader:
         conns = [c for c in reader.connections if c.topic in ("/tf", "/tf_static")]
+        if not conns:  # (messages(connections=[]) would read every topic)
+            return out
         t0 = None
         for conn, t_ns, raw in reader.messages(connections=conns):
             t0 = t_ns if t0 is None else t0
@@ -63,6 +65,8 @@ def pose(frame: str, tree: dict[str, tuple[str, np.ndarray]], root: str = "base"
 def render(path: Path, out: Path, at_s: float | None = None) -> int:
     """Draw the robot and its ghost; returns the number of segments drawn."""
     tree = edges(path, at_s)
+    if not tree:
+        return 0
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     n = 0
@@ -91,8 +95,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--at", type=float, default=None, help="seconds after the first message (default: the end)")
     a = p.parse_args(argv)
     n = render(a.mcap, a.out, a.at)
+    if not n:
+        print(f"render_arm: {a.mcap}: no /tf or /tf_static in it (recorded with --no-arm?): nothing to draw",
+              file=sys.stderr)
+        return 1
     print(f"{a.out}: {n} segments")
-    return 0 if n else 1
+    return 0
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ def _control_step(t, names, q_r, e, tau, k, frame_start=0.0):  # noqa: ANN001, A
 
 def _synthetic_run(path, edit=None, rate: str = "100.0", reference_type: str = "sensor_msgs/msg/JointState",  # noqa: ANN001, ANN201
                    layout: str = "control_step", before=None, shared: tuple[str, ...] = (),  # noqa: ANN001
-                   start_frame: str = "trajectory_start=0.0", trajectory: bool = True):
+                   start_frame: str = "trajectory_start=0.0", trajectory: bool = True, **writer):
     """A 1 s recorded run in the layout of the demo; ``edit(write)`` adds foreign messages at the end.
 
     ``before(write, names)`` writes messages before the run's own (``write`` takes a message or raw bytes);
@@ -83,7 +83,7 @@ def _synthetic_run(path, edit=None, rate: str = "100.0", reference_type: str = "
         types.update({topics.CONTROL_STEP: "baxter_dac_msgs/msg/ControlStep",
                       topics.REFERENCE: "sensor_msgs/msg/JointState"})  # the viewer's copy: not read
     qos = offered_qos_profiles_yaml([QoSProfile(depth=10)])
-    with McapRunWriter(path) as writer:
+    with McapRunWriter(path, **writer) as writer:
         params = f"/**:\n  ros__parameters:\n    control_rate_hz: {rate}\n    controller:\n      type: dac\n"
         writer.add_metadata(SCENARIO_METADATA_NAME, {"file": "params.yaml", "parameters_yaml": params})
         two = offered_qos_profiles_yaml([QoSProfile(depth=10), QoSProfile(depth=10)])
@@ -786,6 +786,45 @@ def test_a_runs_label_and_title_name_its_folder_scenario_and_controller_or_a_que
     assert _label("runs/a/run.mcap", full) == "a/pid" and _label("runs/a/run.mcap", {}) == "a/?"
     assert _title("runs/a/run.mcap", full) == "runs/a/run.mcap: scenario wide (pid) — report"
     assert _title("runs/a/run.mcap", {}) == "runs/a/run.mcap: scenario ? (?) — report"
+
+
+def test_report_on_a_recording_with_a_corrupt_chunk_says_damaged_not_truncated(tmp_path, capsys) -> None:  # noqa: ANN001
+    """A flipped byte in a later chunk of a closed file: recording_complete False, a warning naming the check."""
+    from mcap.reader import make_reader
+
+    from baxter_dac.recording.mcap_io import run_damage
+    from baxter_dac.report import report
+
+    whole = _synthetic_run(tmp_path / "whole.mcap", chunk_size=4096)
+    assert run_damage(whole) == ""
+    with whole.open("rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    assert len(chunks) >= 3
+    mid = chunks[len(chunks) // 2]  # a chunk in the middle: the ones before it stay readable
+    data = bytearray(whole.read_bytes())
+    data[mid.chunk_start_offset + mid.chunk_length // 2] ^= 0xFF
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    damage = run_damage(bad)
+    assert damage.startswith("damaged: the record after chunk ") and "nothing after it is read" in damage, damage
+    capsys.readouterr()
+    (m,) = report([bad], tmp_path / "out", figures=False)
+    assert m["recording_complete"] is False and m["samples"] > 0
+    assert f"WARNING: {bad} is {damage}; the metrics cover only what it holds" in capsys.readouterr().out.splitlines()
+
+
+def test_report_on_a_recording_damaged_in_its_first_chunk_names_the_damage(tmp_path) -> None:  # noqa: ANN001
+    """Nothing readable is left: the refusal says what is missing and that the file is damaged."""
+    from baxter_dac.report import report
+    from baxter_model.errors import RecordingError
+
+    data = bytearray(_synthetic_run(tmp_path / "whole.mcap").read_bytes())
+    data[len(data) // 3] ^= 0xFF
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(RecordingError, match=r"no /baxter_dac/reference messages .*; the file is damaged: the "
+                                             r"record after chunk 0 fails its check \("):
+        report([bad], tmp_path / "out", figures=False)
 
 
 def test_report_on_a_truncated_recording_says_so_and_marks_its_metrics(tmp_path, capsys) -> None:  # noqa: ANN001

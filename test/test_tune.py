@@ -186,6 +186,38 @@ def test_tune_rejects_bad_arguments(tmp_path, capsys) -> None:  # noqa: ANN001
     assert "--storage: cannot open 'bogus://x'" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(("content", "named"), [
+    (b"\x90\x01\xff not text", "(UnicodeDecodeError: "),
+    (b"a: 1\n", "(JSONDecodeError: "),
+    (b'{"op_code": 0, "worker_id": "w", "study_name": "x", "directions"\n{"op_code": 0}\n', "(JSONDecodeError: "),
+    (b'{"op_code": 0, "worker_id": "w", "study_name": "x", "directions"', "(AssertionError: "),  # cut, no newline
+])
+def test_a_storage_file_that_is_not_a_journal_is_refused_in_one_line(tmp_path, capsys, content, named) -> None:  # noqa: ANN001
+    """Random bytes, YAML, a journal cut mid-line: rc 2, the file named, no traceback, no trial run."""
+    bad = tmp_path / "x.journal"
+    bad.write_bytes(content)
+    assert main(["tune", "--trials", "1", "--no-progress", "--no-figures", "--storage", str(bad),
+                 "--scenarios", str(_short_scenario(tmp_path)), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"--storage: {bad}: not an Optuna journal file, or a damaged one {named}" in err, err
+    assert "Traceback" not in err and err.count("\n") == 1 and not (tmp_path / "o" / "tune.json").exists()
+
+
+def test_a_training_scenario_that_no_trial_could_run_is_refused_before_the_study(tmp_path, capsys) -> None:  # noqa: ANN001
+    """--rate 7 (not whole physics steps) and a 1.5 s scenario: rc 2 with the reason, before a journal exists."""
+    scen = str(_short_scenario(tmp_path))
+    assert main(["tune", "--trials", "1", "--no-progress", "--rate", "7", "--scenarios", scen,
+                 "--out", str(tmp_path / "a")]) == 2
+    assert "not a whole number of physics steps" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
+    edge = tmp_path / "edge.yaml"
+    edge.write_text(_short_scenario(tmp_path).read_text().replace("duration_s: 1.8", "duration_s: 1.5"))
+    assert main(["tune", "--trials", "1", "--no-progress", "--scenarios", str(edge), "--out", str(tmp_path / "b")]) == 2
+    assert (f"{edge}: an episode of 1.5 s (duration_s, or the trajectory's end): expected more than 1.5 s (the "
+            "metric starts at 1.5 s); give a longer one or --duration" in capsys.readouterr().err)
+    assert not (tmp_path / "b").exists()
+
+
 @pytest.mark.parametrize(("args", "named"), [
     (["--patience", "-1"], "--patience: expected >= 0, got -1"),
     (["--tolerance", "1.0"], "--tolerance: expected 0 <= tolerance < 1, got 1.0"),

@@ -506,6 +506,7 @@ class _Scan:
         self._stream = _open_run(path)  # raises before iterating
         self._decode_chunks = decode_chunks
         self.complete, self.stop_reason, self.chunks = False, "", 0
+        self.cut = False  # the scan stopped at the file's end inside a record (truncated, not corrupt)
 
     def __iter__(self) -> Iterator[Any]:
         with self._stream:
@@ -520,6 +521,7 @@ class _Scan:
                     return
                 except Exception as err:  # noqa: BLE001 - parse, zstd/lz4 and CRC errors all mean "cut here"
                     self.stop_reason = f"truncated or corrupt after {self.chunks} chunks: {type(err).__name__}: {err}"
+                    self.cut = isinstance(err, EndOfFile)
                     return
                 if isinstance(record, Chunk):
                     self.chunks += 1
@@ -626,6 +628,25 @@ def run_is_complete(path: str | os.PathLike[str]) -> bool:
     with open(path, "rb") as stream:
         stream.seek(max(0, os.path.getsize(path) - len(_MAGIC)))
         return scan.complete and stream.read() == _MAGIC
+
+
+def run_damage(path: str | os.PathLike[str]) -> str:
+    """Why the file is not whole, '' when it is: cut short (a crash), or a record or chunk that fails its check.
+
+    A corrupt chunk (a CRC or decompression error) ends the readable part as a cut does, but the file goes on
+    after it: the text says so, since everything after it is left unread, unlike a crash's last moments.
+    """
+    scan = _Scan(path)
+    for _ in scan:
+        pass
+    if scan.stop_reason and not scan.cut:
+        return (f"damaged: the record after chunk {scan.chunks} fails its check ({scan.stop_reason.split(': ', 1)[1]}),"
+                " and nothing after it is read")
+    with open(path, "rb") as stream:
+        stream.seek(max(0, os.path.getsize(path) - len(_MAGIC)))
+        if scan.complete and stream.read() == _MAGIC:
+            return ""
+    return "truncated (the recorder did not close it)"
 
 
 def topic_info(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:

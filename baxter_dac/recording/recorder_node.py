@@ -55,6 +55,7 @@ DEFAULT_TOPICS = {
     topics.TF: "tf2_msgs/msg/TFMessage",
     topics.TF_STATIC: "tf2_msgs/msg/TFMessage",
     "/rosout": "rcl_interfaces/msg/Log",
+    topics.DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",  # the controller's and the sim's, 1 Hz each
 }
 #: latched topics: transient local, and deep enough for one sample of each of several publishers
 LATCHED_TOPICS = (topics.TRAJECTORY, topics.SUPERVISOR, topics.ROBOT_DESCRIPTION, topics.TF_STATIC)
