@@ -76,7 +76,7 @@ class ParamSpec:
 
     def _number(self, value: object, n: str) -> float | int:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{n}: expected a number, got {value!r}")
+            raise ConfigError(f"{n}: expected a number, got {value!r}{_text_number_hint(value)}")
         if self.type == "int":
             if isinstance(value, float) and not value.is_integer():
                 raise ConfigError(f"{n}: expected an integer, got {value!r}")
@@ -90,6 +90,17 @@ class ParamSpec:
         if self.max is not None and value > self.max:
             raise ConfigError(f"{n}: {value} is above the maximum {self.max} {self.unit}".rstrip())
         return value
+
+
+def _text_number_hint(value: object) -> str:
+    """A hint for a number that YAML 1.1 read as text (``1.0e9`` and ``1e9`` need the exponent's sign)."""
+    if not isinstance(value, str):
+        return ""
+    try:
+        float(value)
+    except ValueError:
+        return ""
+    return f" (YAML reads {value} as text: write it with a signed exponent, e.g. 1.0e+9, or as digits)"
 
 
 def per_joint(name: str, default: Iterable[float], unit: str, desc: str, lo: float | None = 0.0,

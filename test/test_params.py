@@ -39,6 +39,21 @@ def test_invalid_values_name_the_parameter(name: str, value: object, match: str)
         P.ALL_PARAMS[name].check(value)
 
 
+def test_a_number_that_yaml_read_as_text_is_refused_with_the_hint(tmp_path) -> None:  # noqa: ANN001
+    """control_rate_hz: 1.0e9 in a file: the refusal says YAML read it as text and how to write it; 'fast' gets no hint."""
+    f = tmp_path / "s.yaml"
+    f.write_text("/**:\n  ros__parameters:\n    control_rate_hz: 1.0e3\n")
+    value = P.read_param_file(f)["control_rate_hz"]
+    assert value == "1.0e3"  # PyYAML (YAML 1.1): an exponent without its sign is text
+    with pytest.raises(ConfigError) as exc:
+        P.ALL_PARAMS["control_rate_hz"].check(value)
+    assert str(exc.value) == ("control_rate_hz: expected a number, got '1.0e3' (YAML reads 1.0e3 as text: write it "
+                              "with a signed exponent, e.g. 1.0e+9, or as digits)")
+    with pytest.raises(ConfigError) as exc:
+        P.ALL_PARAMS["control_rate_hz"].check("fast")
+    assert str(exc.value) == "control_rate_hz: expected a number, got 'fast'"
+
+
 def test_param_file_layers_wildcard_then_node(tmp_path) -> None:  # noqa: ANN001
     """read_param_file flattens nested keys and lets a node section override '/**'."""
     f = tmp_path / "p.yaml"

@@ -827,6 +827,21 @@ def test_report_on_a_recording_damaged_in_its_first_chunk_names_the_damage(tmp_p
         report([bad], tmp_path / "out", figures=False)
 
 
+def test_report_on_a_file_that_is_not_mcap_gives_the_readers_refusal_alone(tmp_path) -> None:  # noqa: ANN001
+    """Random bytes named .mcap: the reader's one refusal, with no damage text added to it."""
+    from baxter_dac.recording.mcap_io import read_metadata
+    from baxter_dac.report import report
+    from baxter_model.errors import RecordingError
+
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"not an mcap file at all" * 10)
+    with pytest.raises(RecordingError) as direct:
+        read_metadata(junk)
+    with pytest.raises(RecordingError) as exc:
+        report([junk], tmp_path / "out", figures=False)
+    assert str(exc.value) == str(direct.value) and "the file is" not in str(exc.value)
+
+
 def test_report_on_a_truncated_recording_says_so_and_marks_its_metrics(tmp_path, capsys) -> None:  # noqa: ANN001
     """report: a recording cut before its summary: metrics with recording_complete False and one warning naming it."""
     from baxter_dac.report import report

@@ -106,3 +106,12 @@ def test_gravity_compensation_changes_only_while_no_torque_is_commanded() -> Non
         assert ok.accepted and ok.live == {"suppress_gravity_compensation": value}
     other = plan_changes({"state_timeout_s": 0.1}, "dac", scen, ctrl.gains, LIMITS, policy, 0.0, torque_mode=True)
     assert other.accepted  # the rule is this parameter's only
+
+
+def test_gravity_compensation_defaults_are_no_torque_and_not_suppressed() -> None:
+    """Without the keywords a change is accepted (no torque); torque_mode alone judges against 'not suppressed'."""
+    scen, ctrl, policy = _setup()
+    args = ("dac", scen, ctrl.gains, LIMITS, policy, 0.0)
+    assert plan_changes({"suppress_gravity_compensation": True}, *args).accepted
+    assert plan_changes({"suppress_gravity_compensation": False}, *args, torque_mode=True).accepted
+    assert plan_changes({"suppress_gravity_compensation": True}, *args, torque_mode=True).verdict is Change.WHILE_TORQUE
