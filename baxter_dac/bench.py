@@ -502,8 +502,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     out = Path(args.out) if getattr(args, "out", None) else Path("runs") / _dt.datetime.now().strftime(
         "bench-%Y%m%d-%H%M%S")
     t0 = time.perf_counter()
-    results = run_matrix(getattr(args, "controllers", None), getattr(args, "scenarios", None),
-                         getattr(args, "jobs", None), scheduler=getattr(args, "scheduler", None))
+    kinds, scens = (list(dict.fromkeys(v)) if v else v  # a name given twice is one column (row), not two
+                    for v in (getattr(args, "controllers", None), getattr(args, "scenarios", None)))
+    results = run_matrix(kinds, scens, getattr(args, "jobs", None), scheduler=getattr(args, "scheduler", None))
     json_path, md_path = write_reports(results, out)
     print(md_path.read_text())
     if getattr(args, "update_readme", None):

@@ -10,6 +10,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from baxter_dac import params as P
 from baxter_dac.bench import add_subparser
 from baxter_dac.metrics import claims_table, compute_metrics, expected_samples
 from baxter_dac.params import CONTROLLER_TYPES
@@ -24,7 +25,7 @@ from baxter_dac.scenario import Scenario
 from baxter_dac.simulate import run_episode
 from baxter_dac.trajectory import JointTrajectory
 from baxter_dac.tune import add_subparser as add_tune
-from baxter_model.errors import BaxterDacError
+from baxter_model.errors import BaxterDacError, ConfigError
 
 
 def _default_out() -> Path:
@@ -36,7 +37,10 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
     if getattr(args, "controller", None):
         out["controller.type"] = args.controller
     if getattr(args, "rate", None) is not None:
-        out["control_rate_hz"] = float(args.rate)
+        try:  # named as the option, not as the scenario file's field
+            out["control_rate_hz"] = P.ALL_PARAMS["control_rate_hz"].check(float(args.rate))
+        except ConfigError as exc:
+            raise ConfigError(f"--rate: {exc}") from None
     if getattr(args, "trajectory", None):
         out["trajectory.file"] = str(Path(args.trajectory).resolve())
     return out

@@ -364,7 +364,10 @@ def report(paths: list[str | Path], out: str | Path, figures: bool = True) -> li
             print(f"WARNING: {p} is {damage}; the metrics cover only what it holds")
         m["scenario"] = params
         m["source"] = f"report {p}"
-        logs[_label(p, params)] = log
+        label = _label(p, params)
+        if label in logs:  # two runs of one name (the same file twice, or two folders named alike): both shown
+            label = f"{label} ({len(results) + 1})"
+        logs[label] = log
         results.append(m)
         name = "metrics.json" if len(paths) == 1 else f"metrics_{len(results)}.json"
         (out / name).write_text(json.dumps(m, indent=2))

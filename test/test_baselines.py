@@ -219,3 +219,15 @@ def test_the_default_matrix_adds_adaptation_off_and_the_detuning_table(tmp_path)
     assert "| dac_tuned | train |" not in table_d  # no training scenario in this run
     assert "dac_tuned_noadapt" in md.split("## (c)")[1].split("## (d)")[0]
     assert "dac_tuned_x0.5" not in md.split("## (a) Matrix")[1].split("## (c)")[0]  # not in the matrix table
+
+
+def test_bench_runs_a_controller_or_scenario_named_twice_once(tmp_path, capsys) -> None:  # noqa: ANN001
+    """bench --controllers dac dac --scenarios bench_fast bench_fast: one cell in bench.json, said as 1 cell."""
+    from baxter_dac.cli import main
+
+    assert main(["bench", "--controllers", "dac", "dac", "--scenarios", "bench_fast", "bench_fast",
+                 "--out", str(tmp_path)]) == 0
+    cells = json.loads((tmp_path / "bench.json").read_text())
+    cells = cells["cells"] if isinstance(cells, dict) else cells
+    assert [(c["controller"], c["scenario"]) for c in cells] == [("dac", "bench_fast")]
+    assert "(1 cells," in capsys.readouterr().out

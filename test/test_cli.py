@@ -42,3 +42,23 @@ def test_an_error_without_a_file_name_names_the_output_directory(capsys, monkeyp
     monkeypatch.setattr(cli, "cmd_report", boom)
     rc = cli.main(["report", "x.mcap", "--out", "runs/somewhere"])
     assert rc == 2 and "baxter-dac: error: runs/somewhere: No space left on device" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("rate", "reason"), [
+    ("0", "0.0 is below the minimum 1.0 Hz"),
+    ("0.999", "0.999 is below the minimum 1.0 Hz"),
+    ("5000.001", "5000.001 is above the maximum 5000.0 Hz"),
+    ("nan", "expected a finite number, got nan"),
+])
+def test_a_rate_outside_its_declaration_is_named_as_the_option(tmp_path, capsys, rate, reason) -> None:  # noqa: ANN001
+    """simulate --rate: rc 2 and '--rate: control_rate_hz: …', not the scenario file's field; nothing written."""
+    assert cli.main(["simulate", "--rate", rate, "--out", str(tmp_path / "o"), "--no-figures"]) == 2
+    assert capsys.readouterr().err == f"baxter-dac: error: --rate: control_rate_hz: {reason}\n"
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_rate_at_the_edge_of_its_declaration_passes_the_option_check() -> None:
+    """1 Hz and 5000 Hz are taken by the option (the scenario's other rules judge them after)."""
+    for rate in (1.0, 5000.0):
+        ns = cli.build_parser().parse_args(["simulate", "--rate", str(rate)])
+        assert cli._overrides(ns)["control_rate_hz"] == rate

@@ -753,6 +753,22 @@ def test_report_writes_each_runs_metrics_the_figures_and_hands_them_each_run_by_
     assert any(out.glob("*.png"))
 
 
+def test_two_runs_of_one_label_are_both_handed_to_the_figures(tmp_path, monkeypatch) -> None:  # noqa: ANN001
+    """The same file twice, and two folders named alike: every run reaches the figures, the later as 'label (k)'."""
+    import baxter_dac.report as R
+
+    handed = []
+    monkeypatch.setattr(R, "write_figures", lambda logs, out: handed.append(dict(logs)))
+    (tmp_path / "x" / "a").mkdir(parents=True)
+    (tmp_path / "y" / "a").mkdir(parents=True)
+    one = _synthetic_run(tmp_path / "x" / "a" / "run.mcap")
+    other = _synthetic_run(tmp_path / "y" / "a" / "run.mcap", rate="50.0")
+    R.report([one, one, other], tmp_path / "out")
+    (logs,) = handed
+    assert list(logs) == ["a/dac", "a/dac (2)", "a/dac (3)"]
+    assert [len(log.t) for log in logs.values()] == [N_SAMPLES] * 3
+
+
 def test_without_a_trajectory_message_load_run_takes_the_duration_from_the_reference(tmp_path) -> None:  # noqa: ANN001
     """load_run: no trajectory and no duration_s: the reference (still moving at its last stamp, 0.99 s) sets it."""
     _, params = load_run(_synthetic_run(tmp_path / "notraj.mcap", trajectory=False))
