@@ -222,7 +222,7 @@ def test_the_default_matrix_adds_adaptation_off_and_the_detuning_table(tmp_path)
 
 
 def test_bench_runs_a_controller_or_scenario_named_twice_once(tmp_path, capsys) -> None:  # noqa: ANN001
-    """bench --controllers dac dac --scenarios bench_fast bench_fast: one cell in bench.json, said as 1 cell."""
+    """`bench --controllers dac dac --scenarios bench_fast bench_fast`: one cell in bench.json, said as 1 cell."""
     from baxter_dac.cli import main
 
     assert main(["bench", "--controllers", "dac", "dac", "--scenarios", "bench_fast", "bench_fast",

@@ -51,7 +51,7 @@ def test_an_error_without_a_file_name_names_the_output_directory(capsys, monkeyp
     ("nan", "expected a finite number, got nan"),
 ])
 def test_a_rate_outside_its_declaration_is_named_as_the_option(tmp_path, capsys, rate, reason) -> None:  # noqa: ANN001
-    """simulate --rate: rc 2 and '--rate: control_rate_hz: …', not the scenario file's field; nothing written."""
+    """`simulate --rate`: rc 2 and '--rate: control_rate_hz: …', not the scenario file's field; nothing written."""
     assert cli.main(["simulate", "--rate", rate, "--out", str(tmp_path / "o"), "--no-figures"]) == 2
     assert capsys.readouterr().err == f"baxter-dac: error: --rate: control_rate_hz: {reason}\n"
     assert not (tmp_path / "o").exists()
