@@ -120,6 +120,9 @@ def headroom(peak_tau: np.ndarray, limits: np.ndarray, steps: int) -> float:
     return float(np.min(1.0 - np.asarray(peak_tau) / np.asarray(limits))) if steps else 1.0
 
 
+COMMANDER_CLEAR_S = 2.0  # [s] the hold lasts this long after another publisher was last seen
+
+
 class CommanderWatch:
     """The number of publishers on the command topic: a line to log when it changes, and the cause to hold.
 
@@ -127,18 +130,24 @@ class CommanderWatch:
     replay of a recording with its commands): the robot executes whichever message came last, so a torque
     law tracking against it winds up against commands it does not see (a foreign +20 N·m on S1 had the DAC
     answer −40 N·m). With ``hold`` the controller holds the measured position in POSITION_MODE, the robot's
-    own servo, while the count is above 1.
+    own servo, while the count is above 1 and for :data:`COMMANDER_CLEAR_S` after it was last seen above 1:
+    a publisher that comes and goes between two samples (0.5 s on, 0.5 s off against a 1 s sample had never
+    been seen) keeps the hold once seen.
     """
 
-    def __init__(self, topic: str, hold: bool = True) -> None:
+    def __init__(self, topic: str, hold: bool = True, clear_s: float = COMMANDER_CLEAR_S) -> None:
         """Start with this node's own publisher only."""
         self.topic = topic
         self.hold = bool(hold)
+        self.clear_s = float(clear_s)
         self.count = 1
+        self.last_other = -float("inf")  # [s] steady time another publisher was last seen
 
-    def update(self, commanders: int) -> tuple[str, str] | None:
-        """(level, line) at a change of the count that matters, else None."""
+    def update(self, commanders: int, now: float = 0.0) -> tuple[str, str] | None:
+        """Take a sample of the count at steady time ``now`` [s]; (level, line) at a change that matters, else None."""
         old, self.count = self.count, commanders
+        if commanders > 1:
+            self.last_other = now
         if commanders == old:
             return None
         if commanders > 1:
@@ -150,10 +159,14 @@ class CommanderWatch:
             return ("info", f"this controller is again the only publisher on {self.topic}")
         return None
 
-    def hold_cause(self) -> str | None:
-        """The supervisor's reason to hold while another node commands the arm (None: no other, or no hold)."""
-        if self.hold and self.count > 1:
+    def hold_cause(self, now: float = 0.0) -> str | None:
+        """The supervisor's reason to hold at ``now`` [s] while another node commands the arm (None: none, no hold)."""
+        if not self.hold:
+            return None
+        if self.count > 1:
             return f"another node publishes on {self.topic} ({self.count} publishers)"
+        if 0.0 <= now - self.last_other < self.clear_s:
+            return f"another node published on {self.topic} less than {self.clear_s:g} s ago"
         return None
 
 

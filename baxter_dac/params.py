@@ -201,7 +201,7 @@ CONTROLLER_NODE_PARAMS = [
               "no new valid joint state for this long: HOLD (position hold of the measured position)", 1e-4, 10.0),
     ParamSpec("suppress_gravity_compensation", "bool", False, "",
               "publish std_msgs/Empty on the suppress topic each period (robot adds no g(q)); at run time "
-              "changed only while no torque is commanded (IDLE, HOLD)"),
+              "turned on only in IDLE, off in IDLE or HOLD"),
     ParamSpec("reset_on_new_trajectory", "bool", False, "", "reset adaptive states when a new trajectory starts"),
     ParamSpec("diagnostics.decimation", "int", 1, "",
               "publish /baxter_dac/control_step (baxter_dac_msgs/ControlStep) every N-th stepped period", 1, 100000,

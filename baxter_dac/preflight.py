@@ -117,6 +117,19 @@ def stamp_rate(stamps: list[float]) -> float | None:
     return (n - 1) / (newest - first)
 
 
+def state_rate(stamps: list[float], arrivals: list[float]) -> float:
+    """[Hz] the joint states' rate over the watch: the lower of their stamps' rate and their arrivals' (0: < 2).
+
+    Neither alone can be trusted: arrivals come in a burst after the subscription is matched, and stamps can
+    advance slower than the wall clock (a 30 Hz stream stamped at half speed read as 60 Hz).
+    """
+    by_stamp = stamp_rate(stamps)
+    by_arrival = stamp_rate(arrivals)  # steady times only increase: the count over the span
+    if by_stamp is None or by_arrival is None:
+        return 0.0
+    return min(by_stamp, by_arrival)
+
+
 def checklist(obs: Observed, topics: dict[str, str], probe_asked: bool) -> list[Check]:
     """The rows for ``obs``; ``topics`` names the robot's topics (state, joint_states, command, clock)."""
     rows: list[Check] = []

@@ -3,9 +3,11 @@
 Gains (``dac.*`` / ``pid.*``) of the running law only, each judged by the one gain-change rule
 (:class:`baxter_dac.gain_policy.GainPolicy`); ``controller.torque_limits`` may be lowered, never raised
 above its start value; a few loop settings (``LIVE``) take effect at once, but
-``suppress_gravity_compensation`` only while no torque is commanded (IDLE, HOLD: switching the robot's
+``suppress_gravity_compensation`` not while torque is commanded (ACTIVE, RECOVERING: switching the robot's
 gravity compensation under a torque law changes each joint's torque by g(q) at once, about 40 N·m on S1,
-and drops or lifts the arm until the law catches it). The ROS shell refuses a set
+and drops or lifts the arm until the law catches it), and turning it on only in IDLE: set in HOLD, the
+rate-limited re-entry met the whole gravity load and fell into a velocity HOLD every 0.6 s. Turning it off
+in HOLD is taken (the re-entry starts the law afresh with the robot's compensation). The ROS shell refuses a set
 with the verdict's text (it goes back to ``ros2 param set``) and applies an accepted plan.
 """
 
@@ -54,7 +56,7 @@ class ChangePlan:
 
 def plan_changes(changes: Mapping[str, object], kind: str, scenario: Scenario, current_gains: object,
                  max_limits: np.ndarray, policy: GainPolicy, now: float, *, torque_mode: bool = False,
-                 suppress_gravity: bool = False) -> ChangePlan:
+                 suppress_gravity: bool = False, idle: bool = True) -> ChangePlan:
     """Judge one parameter set (values already checked against their declarations).
 
     Args:
@@ -67,15 +69,22 @@ def plan_changes(changes: Mapping[str, object], kind: str, scenario: Scenario, c
         now: [s] steady time (the rule's interval).
         torque_mode: the loop commands torque now (ACTIVE or RECOVERING).
         suppress_gravity: ``suppress_gravity_compensation`` in force.
+        idle: the loop is IDLE (no trajectory: the next torque is a first activation).
 
     """
     live = {k: v for k, v in changes.items() if k in LIVE}
     key = "suppress_gravity_compensation"
-    if torque_mode and key in live and bool(live[key]) != bool(suppress_gravity):
-        return ChangePlan(Change.WHILE_TORQUE,
-                          f"{key}: not changed while the arm is under torque control (the robot's gravity "
-                          "compensation would change each joint's torque by g(q) at once); change it while no "
-                          "trajectory runs (IDLE) or in HOLD")
+    if key in live and bool(live[key]) != bool(suppress_gravity):
+        if torque_mode:
+            return ChangePlan(Change.WHILE_TORQUE,
+                              f"{key}: not changed while the arm is under torque control (the robot's gravity "
+                              "compensation would change each joint's torque by g(q) at once); change it while no "
+                              "trajectory runs (IDLE) or in HOLD")
+        if live[key] and not idle:
+            return ChangePlan(Change.WHILE_TORQUE,
+                              f"{key}: not turned on during a trajectory (HOLD: the re-entry would meet the whole "
+                              "gravity load at once); turn it on in IDLE, before the first trajectory, or start "
+                              "the controller with it")
     gains = {k: v for k, v in changes.items() if k not in LIVE}
     for name in gains:
         if name.split(".", 1)[0] != kind:

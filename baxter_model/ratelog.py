@@ -84,9 +84,16 @@ MAX_KINDS = 256  # kinds remembered at most (a text quoting a message's names ca
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
+_QUOTED = re.compile(r"'[^']*'|\"[^\"]*\"")
+
+
 def line_kind(text: str) -> str:
-    """A log line with its numbers taken out: lines of one template (one event, other values) share it."""
-    return _NUMBER.sub("#", text)
+    """A log line with its quoted parts and numbers taken out: lines of one template share it.
+
+    Quoted parts are what a message brought (joint names of a goal, a topic): random names in a flood of
+    goals must not make every line a template of its own.
+    """
+    return _NUMBER.sub("#", _QUOTED.sub("'…'", text))
 
 
 @dataclasses.dataclass

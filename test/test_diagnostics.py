@@ -101,10 +101,28 @@ def test_another_commander_is_a_cause_to_hold_unless_the_hold_is_off() -> None:
     assert w.hold_cause() == "another node publishes on /c (2 publishers)"
     w.update(3)
     assert w.hold_cause() == "another node publishes on /c (3 publishers)"
-    w.update(1)
-    assert w.hold_cause() is None
+    w.update(1, 100.0)
+    assert w.hold_cause(100.0) is None
     off = CommanderWatch("/c", hold=False)
     assert "whichever command came last" in off.update(2)[1] and off.hold_cause() is None
+
+
+def test_the_commander_hold_outlasts_the_other_publisher_by_the_clear_time_on_both_sides() -> None:
+    """Seen at t=10: held while present and until t=10+clear_s (exclusive); a publisher that flaps keeps it held."""
+    from baxter_dac.diagnostics import COMMANDER_CLEAR_S
+
+    w = CommanderWatch("/c")
+    assert w.update(1, 9.8) is None and w.hold_cause(9.8) is None
+    w.update(2, 10.0)
+    w.update(1, 10.2)
+    gone = f"another node published on /c less than {COMMANDER_CLEAR_S:g} s ago"
+    assert w.hold_cause(10.2) == gone
+    assert w.hold_cause(10.0 + COMMANDER_CLEAR_S - 1e-6) == gone
+    assert w.hold_cause(10.0 + COMMANDER_CLEAR_S) is None
+    for k in range(8):  # 0.5 s on, 0.5 s off: each sample that sees it renews the hold
+        w.update(2 if k % 2 == 0 else 1, 20.0 + 0.5 * k)
+        assert w.hold_cause(20.0 + 0.5 * k) is not None
+    assert w.hold_cause(5.0) is None  # a time before the last sighting (a clock reset) does not hold
 
 
 @pytest.mark.parametrize(("rate", "control", "every"), [(0.0, 100.0, 0), (-1.0, 100.0, 0), (50.0, 100.0, 2),

@@ -86,6 +86,17 @@ def test_stamp_rate_counts_newer_stamps_only() -> None:
     assert stamp_rate([]) is None and stamp_rate([3.0]) is None and stamp_rate([3.0, 3.0, 2.0]) is None
 
 
+def test_the_state_rate_is_the_lower_of_the_stamps_and_the_arrivals() -> None:
+    """30 Hz stamped at half speed: 30 Hz, not 60; a burst of arrivals with 40 Hz stamps: 40 Hz; < 2 states: 0."""
+    from baxter_dac.preflight import state_rate
+
+    arrive = [k / 30 for k in range(31)]
+    assert state_rate([k / 60 for k in range(31)], arrive) == pytest.approx(30.0)
+    assert state_rate([k / 40 for k in range(41)], [1e-4 * k for k in range(41)]) == pytest.approx(40.0)
+    assert state_rate([1.0], [1.0]) == 0.0 and state_rate([1.0, 1.0], [1.0, 2.0]) == 0.0
+    assert state_rate([1.0, 2.0], [3.0]) == 0.0
+
+
 @pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf"), 0.49, 600.01, 1e9])
 def test_a_listen_time_outside_its_range_is_refused(value: float) -> None:
     """--listen: 0, negative, NaN, ∞, just below 0.5 s and just above 600 s are refused with the range."""

@@ -26,6 +26,13 @@ def test_line_kind_takes_out_every_number() -> None:
     assert line_kind(RESTART.format(1.0, 2.0)) == line_kind(RESTART.format(123.456, 0.001))
 
 
+def test_line_kind_takes_out_what_is_quoted() -> None:
+    """Quoted names (what a message brought) do not make a template of their own; the words around them stay."""
+    a = "goal rejected: unknown joints ['x1ab', \"zz\"] (expected 7)"
+    b = "goal rejected: unknown joints ['q', \"yy9\"] (expected 7)"
+    assert line_kind(a) == line_kind(b) == "goal rejected: unknown joints ['…', '…'] (expected #)"
+
+
 def test_lines_of_one_kind_beyond_the_burst_are_held_and_summarised_before_the_next() -> None:
     """3 lines of a kind pass in a window; the 4th to 10th are held; the next window starts with their count."""
     th = LineThrottle(1.0, 3)

@@ -829,6 +829,29 @@ def test_report_on_a_recording_with_a_corrupt_chunk_says_damaged_not_truncated(t
     assert f"WARNING: {bad} is {damage}; the metrics cover only what it holds" in capsys.readouterr().out.splitlines()
 
 
+@pytest.mark.parametrize(("opcode", "says"), [
+    (0x80, "damaged: {read} of the {counted} messages its summary counts are readable ("),  # skipped as unknown
+    (0x07, "damaged: the record after chunk "),  # parsed as another record: the scan stops
+])
+def test_a_chunk_whose_opcode_was_hit_is_damage_not_a_short_run(tmp_path, opcode, says) -> None:  # noqa: ANN001
+    """A middle chunk's opcode changed in a closed file: run_damage names it (its summary still counts the messages)."""
+    from mcap.reader import make_reader
+
+    from baxter_dac.recording.mcap_io import read_run, run_damage
+
+    whole = _synthetic_run(tmp_path / "whole.mcap", chunk_size=4096)
+    with whole.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    mid = summary.chunk_indexes[len(summary.chunk_indexes) // 2]
+    data = bytearray(whole.read_bytes())
+    data[mid.chunk_start_offset] = opcode
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    read = sum(1 for _ in read_run(bad))
+    assert read < summary.statistics.message_count
+    assert run_damage(bad).startswith(says.format(read=read, counted=summary.statistics.message_count))
+
+
 def test_report_on_a_recording_damaged_in_its_first_chunk_names_the_damage(tmp_path) -> None:  # noqa: ANN001
     """Nothing readable is left: the refusal says what is missing and that the file is damaged."""
     from baxter_dac.report import report

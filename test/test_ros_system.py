@@ -330,7 +330,7 @@ def test_enable_requests_start_when_a_late_robot_listens(tmp_path, ros) -> None:
 
 
 def test_a_second_commander_of_the_arm_is_reported(tmp_path, ros) -> None:  # noqa: ANN001
-    """Another publisher on the command topic: one warning and an inhibit naming it; both end when it is gone."""
+    """Another publisher on the command topic: one warning and an inhibit naming it; both end after it is gone."""
     node, ex = ros
     ctrl = _controller(tmp_path)
     try:
@@ -341,7 +341,8 @@ def test_a_second_commander_of_the_arm_is_reported(tmp_path, ros) -> None:  # no
         assert spin_until(ex, lambda: f"inhibited: {cause}" in ctrl.log(), 5), ctrl.log()
         node.destroy_publisher(other)
         assert spin_until(ex, lambda: "again the only publisher" in ctrl.log(), 10), ctrl.log()
-        assert spin_until(ex, lambda: f"inhibit lifted ({cause} no longer holds)" in ctrl.log(), 5), ctrl.log()
+        gone = f"another node published on {topics.JOINT_COMMAND} less than 2 s ago"  # held 2 s after it left
+        assert spin_until(ex, lambda: f"inhibit lifted ({gone} no longer holds)" in ctrl.log(), 5), ctrl.log()
         assert ctrl.log().count("publishers on") == 1 and ctrl.log().count(f"inhibited: {cause}") == 1
     finally:
         ctrl.stop()

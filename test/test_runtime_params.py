@@ -115,3 +115,22 @@ def test_gravity_compensation_defaults_are_no_torque_and_not_suppressed() -> Non
     assert plan_changes({"suppress_gravity_compensation": True}, *args).accepted
     assert plan_changes({"suppress_gravity_compensation": False}, *args, torque_mode=True).accepted
     assert plan_changes({"suppress_gravity_compensation": True}, *args, torque_mode=True).verdict is Change.WHILE_TORQUE
+
+
+def test_gravity_compensation_is_turned_on_only_in_idle_and_off_in_hold_too() -> None:
+    """Out of torque mode: True needs IDLE (refused in HOLD with the reason); False is taken in IDLE and HOLD."""
+    scen, ctrl, policy = _setup()
+    args = ("dac", scen, ctrl.gains, LIMITS, policy, 0.0)
+
+    def plan(value: bool, idle: bool) -> object:
+        return plan_changes({"suppress_gravity_compensation": value}, *args, torque_mode=False,
+                            suppress_gravity=not value, idle=idle)
+
+    on_in_hold = plan(True, False)
+    assert on_in_hold.verdict is Change.WHILE_TORQUE and on_in_hold.text == (
+        "suppress_gravity_compensation: not turned on during a trajectory (HOLD: the re-entry would meet the whole "
+        "gravity load at once); turn it on in IDLE, before the first trajectory, or start the controller with it")
+    assert plan(True, True).accepted
+    assert plan(False, False).accepted and plan(False, True).accepted
+    same = plan_changes({"suppress_gravity_compensation": True}, *args, suppress_gravity=True, idle=False)
+    assert same.accepted  # the value in force, set again in HOLD

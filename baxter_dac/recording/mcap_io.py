@@ -33,6 +33,7 @@ from typing import IO, Any, NamedTuple
 
 import yaml
 from mcap.exceptions import EndOfFile, McapError
+from mcap.reader import make_reader
 from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, IndexType, Writer
@@ -634,19 +635,38 @@ def run_damage(path: str | os.PathLike[str]) -> str:
     """Why the file is not whole, '' when it is: cut short (a crash), or a record or chunk that fails its check.
 
     A corrupt chunk (a CRC or decompression error) ends the readable part as a cut does, but the file goes on
-    after it: the text says so, since everything after it is left unread, unlike a crash's last moments.
+    after it: the text says so, since everything after it is left unread, unlike a crash's last moments. A
+    file that ends with a readable footer and summary was closed: whatever stops its scan early is damage,
+    and fewer messages than its summary counts (a record whose opcode was hit is skipped as unknown) too.
     """
     scan = _Scan(path)
-    for _ in scan:
-        pass
-    if scan.stop_reason and not scan.cut:
+    read = sum(isinstance(r, Message) for r in scan)
+    counted = _summary_message_count(path)  # None: no readable summary (a crash, or damage at the end)
+    if scan.stop_reason and (not scan.cut or counted is not None):
         return (f"damaged: the record after chunk {scan.chunks} fails its check ({scan.stop_reason.split(': ', 1)[1]}),"
                 " and nothing after it is read")
+    if not scan.complete and counted is not None:
+        return f"damaged: its data section does not parse up to its end ({read} of the {counted} messages read)"
     with open(path, "rb") as stream:
         stream.seek(max(0, os.path.getsize(path) - len(_MAGIC)))
-        if scan.complete and stream.read() == _MAGIC:
-            return ""
-    return "truncated (the recorder did not close it)"
+        closed = scan.complete and stream.read() == _MAGIC
+    if not closed:
+        return "truncated (the recorder did not close it)"
+    if counted is not None and read < counted:
+        return (f"damaged: {read} of the {counted} messages its summary counts are readable (a record of its "
+                "data section is not what it should be)")
+    return ""
+
+
+def _summary_message_count(path: str | os.PathLike[str]) -> int | None:
+    """The message count of the file's summary (its Statistics record); None when it has none or is unreadable."""
+    try:
+        with open(path, "rb") as stream:
+            summary = make_reader(stream).get_summary()
+    except Exception:  # noqa: BLE001 - a damaged summary: nothing to compare with
+        return None
+    stats = None if summary is None else summary.statistics
+    return None if stats is None else int(stats.message_count)
 
 
 def topic_info(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:

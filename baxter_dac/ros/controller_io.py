@@ -213,16 +213,20 @@ class NodeClock:
         return ros_now
 
 
+def watch_commanders(node: Node) -> None:
+    """Sample the command topic's publishers (every 0.2 s) and hold while another node commands the arm."""
+    now = time.monotonic()
+    change = node.commanders.update(node.count_publishers(topics.JOINT_COMMAND), now)
+    if change is not None:
+        node.log_line(*change)
+    node.loop.set_inhibit(node.commanders.hold_cause(now), node._now(), "commander")
+
+
 def publish_diagnostics(node: Node) -> None:
     """The controller node's /diagnostics (every 1 s): rate, missed periods, rejections, supervisor, headroom."""
     now = time.monotonic()
     rate, room = node.stats.take(now, node.ctrl.torque_limits)
-    commanders = node.count_publishers(topics.JOINT_COMMAND)
-    change = node.commanders.update(commanders)
-    if change is not None:
-        log_events(node.get_logger(), [change])
-    node.loop.set_inhibit(node.commanders.hold_cause(), node._now(), "commander")
-    node._drain_events()
+    commanders = node.commanders.count  # sampled every 0.2 s (watch_commanders)
     log_events(node.get_logger(), node.lines.flush(now))
     ex = node.loop.execution
     status = loop_status(Snapshot(

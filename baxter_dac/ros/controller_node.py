@@ -127,7 +127,8 @@ class ControllerNode(Node):
                                            getattr(self.ctrl, "gains", None), self.max_limits, self.gain_policy,
                                            time.monotonic(),
                                            torque_mode=self.loop.mode in (Mode.ACTIVE, Mode.RECOVERING),
-                                           suppress_gravity=self.out.suppress_gravity)
+                                           suppress_gravity=self.out.suppress_gravity,
+                                           idle=self.loop.mode == Mode.IDLE)
         if not plan.accepted:
             raise ConfigError(plan.text)
         runtime_params.apply_plan(plan, self.ctrl, self.loop, self.gain_policy, time.monotonic())
@@ -157,10 +158,11 @@ class ControllerNode(Node):
 
     # ----- inputs -----
     def _watch_inputs(self) -> None:
-        """Every 0.2 s: hold, with the cause, while the clock is too coarse or every state is rejected."""
+        """Every 0.2 s: hold with the cause while the clock is coarse, all states rejected, or another node commands."""
         now = self._now()
         self.loop.set_inhibit(self.clock.monitor.coarse() if self.time.sim_time else None, now, "clock")
         self.loop.set_inhibit(self.starvation.cause(time.monotonic()), now, "input")
+        io.watch_commanders(self)
         self._drain_events()
 
     def _now(self) -> float:

@@ -24,7 +24,7 @@ from baxter_dac.preflight import (
     ProbeResult,
     checklist,
     classify_probe,
-    stamp_rate,
+    state_rate,
 )
 from baxter_model.joints import JOINT_NAMES, QD_LIMITS
 from baxter_model.ros import topics
@@ -56,6 +56,7 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
                            "estop_button": int(msg.estop_button), "estop_source": int(msg.estop_source)}
 
     stamps: list[float] = []  # [s] of the states received during the watch (after discovery)
+    arrivals: list[float] = []  # [s] steady time each of them arrived
     watching = [False]
 
     def on_joints(msg: JointState) -> None:
@@ -63,6 +64,7 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
         t = time.monotonic()
         if watching[0]:
             stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+            arrivals.append(t)
         if not first_t:
             first_t.append(t)
         obs.states += 1
@@ -91,9 +93,8 @@ def check_robot(probe: bool = False, listen_s: float = LISTEN_S) -> tuple[int, l
         watching[0] = True
         while heard and time.monotonic() - t1 < listen_s:
             ex.spin_once(timeout_sec=0.05)
-        if obs.states:  # no two newer stamps in the watch (states stopped, or unstamped): 0 Hz
-            rate = stamp_rate(stamps)
-            obs.state_rate_hz = 0.0 if rate is None else rate
+        if obs.states:
+            obs.state_rate_hz = state_rate(stamps, arrivals)
         obs.command_subscribers = node.count_subscribers(topics.JOINT_COMMAND)
         obs.command_publishers = node.count_publishers(topics.JOINT_COMMAND)
         obs.clock_publishers = node.count_publishers(topics.CLOCK)
