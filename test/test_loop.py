@@ -313,6 +313,23 @@ def test_inhibit_holds_until_lifted_then_re_enters_smoothly() -> None:
     assert np.all(_peak(h.window(3.0, 4.5)) <= WRIST_BOUND)
 
 
+def test_a_hold_set_during_an_inhibit_is_what_the_re_entry_tracks_not_the_trajectory_before() -> None:
+    """An action goal aborted by an inhibit's HOLD: its internal 1-point hold replaces the goal; the re-entry stays put."""
+    h = Harness()
+    h.run_until(1.0)
+    h.loop.set_inhibit("another node publishes on /c (2 publishers)", h.sim.time, "commander")
+    assert h.loop.mode == Mode.HOLD
+    q_hold = h.sim.true_state()[0].copy()
+    h.loop.set_trajectory(JointTrajectory([0.0], [q_hold]), 0.0, h.sim.time, internal=True)  # the server's _hold
+    h.run_until(2.0)
+    h.loop.set_inhibit(None, h.sim.time, "commander")
+    h.run_until(6.0)
+    assert Mode.RECOVERING in h.modes() and h.modes()[-1] == Mode.ACTIVE
+    drift = np.degrees(np.abs(h.sim.true_state()[0] - q_hold)).max()  # [deg] the goal moved 20–60° over 1–6 s
+    moved = np.degrees(np.abs(h.traj.sample(6.0)[0] - q_hold)).max()
+    assert drift < 1.0 and moved > 10.0, (drift, moved)
+
+
 def test_unstamped_or_negative_states_from_a_relay_are_rejected() -> None:
     """Once the clock has run, a state stamped 0 (unstamped) or negative is rejected, never taken as 'now'."""
     h = Harness()
