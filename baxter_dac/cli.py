@@ -114,14 +114,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_check_robot(args: argparse.Namespace) -> int:
     """Print the robot's preflight checklist; 0 when every row passed, 1 otherwise."""
-    listen_seconds(float(args.listen))  # refused before any ROS is started
+    listen_s = listen_seconds(float(args.listen))  # refused before any ROS is started
     # Localhost discovery unless the user chose otherwise (the bridge runs on this PC: docs/real_robot.md); the
     # domain stays the user's (the robot's bridge is on it), so it is not made private as the demo's is.
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
     print(f"check-robot: ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0 (unset)')}, discovery "
           f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']}", flush=True)
-    code, lines = check_robot(probe=args.probe, listen_s=listen_seconds(float(args.listen)))
+    code, lines = check_robot(probe=args.probe, listen_s=listen_s)
     print("\n".join(lines), flush=True)
     return code
 

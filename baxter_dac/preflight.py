@@ -36,7 +36,7 @@ class Observed:
     robot_state: dict | None = None  # AssemblyState fields (enabled, stopped, error, estop_button, estop_source)
     states: int = 0  # /robot/joint_states messages
     state_span_s: float = 0.0  # [s] between the first and the last
-    state_rate_hz: float | None = None  # [Hz] from the stamps of the states of the watch (None: states / span)
+    state_rate_hz: float | None = None  # [Hz] over the watch, stamps and arrivals (state_rate; None: states / span)
     missing_joints: list[str] = dataclasses.field(default_factory=list)
     velocities: bool = True  # every state had a velocity per name
     positions: bool = True

@@ -702,13 +702,15 @@ def storage_for(spec: str):  # noqa: ANN201 - optuna storage
 
     path = Path(spec).expanduser().resolve()
     path.parent.mkdir(parents=True, exist_ok=True)
-    with _journal_read(spec):
-        return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+    return optuna.storages.JournalStorage(JournalFileBackend(str(path)))  # read errors: open_study's _journal_read
 
 
 @contextlib.contextmanager
 def _journal_read(spec: str):  # noqa: ANN202
-    """Turn a journal file's decoding error into a ConfigError naming it (an RDB URL's errors pass)."""
+    """Turn a journal file's decoding error into a ConfigError naming it (an RDB URL's errors pass).
+
+    Around the storage's opening and the study's creation: optuna reads the journal in both.
+    """
     try:
         yield
     except ConfigError:

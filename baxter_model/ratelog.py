@@ -82,8 +82,6 @@ class RejectLog:
 
 MAX_KINDS = 256  # kinds remembered at most (a text quoting a message's names can make new ones)
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-
-
 _QUOTED = re.compile(r"'[^']*'|\"[^\"]*\"")
 
 

@@ -626,6 +626,11 @@ def run_is_complete(path: str | os.PathLike[str]) -> bool:
     scan = _Scan(path, decode_chunks=False)
     for _ in scan:
         pass
+    return _closed(scan, path)
+
+
+def _closed(scan: _Scan, path: str | os.PathLike[str]) -> bool:
+    """Whether a finished scan reached the footer and the file ends with the closing magic."""
     with open(path, "rb") as stream:
         stream.seek(max(0, os.path.getsize(path) - len(_MAGIC)))
         return scan.complete and stream.read() == _MAGIC
@@ -647,10 +652,7 @@ def run_damage(path: str | os.PathLike[str]) -> str:
                 " and nothing after it is read")
     if not scan.complete and counted is not None:
         return f"damaged: its data section does not parse up to its end ({read} of the {counted} messages read)"
-    with open(path, "rb") as stream:
-        stream.seek(max(0, os.path.getsize(path) - len(_MAGIC)))
-        closed = scan.complete and stream.read() == _MAGIC
-    if not closed:
+    if not _closed(scan, path):
         return "truncated (the recorder did not close it)"
     if counted is not None and read < counted:
         return (f"damaged: {read} of the {counted} messages its summary counts are readable (a record of its "
