@@ -135,7 +135,11 @@ def test_controller_open_loop_on_replayed_states(demo_run, tmp_path) -> None:  #
     step = np.diff(np.unique(stamps))  # [s] (the sim repeats its first state until the first command)
     assert np.all(np.abs(step - 0.01) < 1e-6), (
         f"the recording skips states (largest step {np.max(step) * 1e3:.0f} ms): the recorder fell behind")
-    unanswered = sum(m.log_time_ns < recorded[0].log_time_ns for m in states) - 1
+    # The first command answers a repeat of the sim's first state. It is logged before the command, or (the
+    # swap) right after it; the state after an answered one always has a newer stamp (the sim has advanced).
+    before = [k for k, m in enumerate(states) if m.log_time_ns < recorded[0].log_time_ns]
+    swapped = len(before) < len(states) and stamps[len(before)] <= stamps[before].max()
+    unanswered = len(before) - (0 if swapped else 1)
     compared = 600  # commands compared: the run's first 6 s; its tail (drain, stop) is not this test's subject
     plan, i = [], 0
     for m in msgs:
